@@ -1,0 +1,319 @@
+"""Warp kernels of one semi-implicit MPS step (method.md sections 3-4).
+
+Particles are ordered ``[fluid | wall | dummy]`` (see geometry.py): ``i < n_fluid`` is fluid,
+``i < n_pressure = n_fluid + n_wall`` takes part in the pressure Poisson equation (PPE).
+Neighbours come from a ``wp.HashGrid`` whose cell is the largest effective radius.
+
+Operators (d = space dimension, w = weight function, n0/lambda of the operator's radius):
+
+- number density      n_i = sum_{j != i} w(r_ij)                                  (method.md 3)
+- gradient            <grad p>_i = d/n0 sum_j (p_j - p_min,i) r_ij / |r_ij|^2 w(r_ij)
+- Laplacian           <lap u>_i  = 2d/(lambda n0) sum_j (u_j - u_i) w(r_ij)
+- explicit step       u* = u + dt (nu lap u + g);  x* = x + dt u*                   (Eq. 12, 13)
+- free surface        n*_i < beta n0                                                (Eq. 19)
+- PPE                 -lap p_i + rho kappa / dt^2 p_i = rho / dt^2 (n*_i - n0) / n0 (Eq. 11)
+- correction          u' = -dt/rho <grad p>;  u = u* + u';  x = x* + dt u'           (Eq. 16, 17)
+- collision           Koshizuka, Tamako & Oka 1998: pairs closer than alpha l0 that approach
+                      exchange the normal relative momentum with restitution e.
+
+All kernels are generated per (weight function, precision) and cached; each is its own Warp
+module, so a stage that a scene switches off is never compiled or launched.
+"""
+
+
+import functools
+from types import SimpleNamespace
+
+import warp as wp
+
+from .weights import make_weight
+
+
+@functools.lru_cache(maxsize=None)
+def make_kernels(kernel_name: str, scalar) -> SimpleNamespace:
+    vec = wp.types.vector(3, scalar)
+    weight = make_weight(kernel_name, scalar)
+    zero = scalar(0.0)
+    one = scalar(1.0)
+
+    @wp.func
+    def grid_point(p: vec) -> wp.vec3:
+        return wp.vec3(wp.float32(p[0]), wp.float32(p[1]), wp.float32(p[2]))
+
+    @wp.kernel(module="unique")
+    def to_grid_points(x: wp.array(dtype=vec), out: wp.array(dtype=wp.vec3)):
+        i = wp.tid()
+        out[i] = grid_point(x[i])
+
+    @wp.kernel(module="unique")
+    def number_density(
+        grid: wp.uint64,
+        x: wp.array(dtype=vec),
+        re: scalar,
+        threshold: scalar,  # beta n0
+        n: wp.array(dtype=scalar),
+        free_surface: wp.array(dtype=wp.int32),
+    ):
+        """n_i and the free-surface flag n_i < beta n0, for the first len(n) particles."""
+        i = wp.tid()
+        xi = x[i]
+        s = zero
+        query = wp.hash_grid_query(grid, grid_point(xi), wp.float32(re))
+        j = int(0)
+        while wp.hash_grid_query_next(query, j):
+            if j != i:
+                s += weight(wp.length(x[j] - xi), re)
+        n[i] = s
+        flag = wp.int32(0)
+        if s < threshold:
+            flag = wp.int32(1)
+        free_surface[i] = flag
+
+    @wp.kernel(module="unique")
+    def explicit_viscosity_gravity(
+        grid: wp.uint64,
+        x: wp.array(dtype=vec),
+        v: wp.array(dtype=vec),
+        phase: wp.array(dtype=wp.int32),
+        phase_viscosity: wp.array(dtype=scalar),
+        re: scalar,
+        lap_coef: scalar,  # 2d / (lambda n0)
+        gravity: vec,
+        dt: scalar,
+        x_out: wp.array(dtype=vec),
+        v_out: wp.array(dtype=vec),
+    ):
+        """u* = u + dt (nu lap u + g); x* = x + dt u*. Launched over fluid particles."""
+        i = wp.tid()
+        xi = x[i]
+        vi = v[i]
+        lap = vec()
+        query = wp.hash_grid_query(grid, grid_point(xi), wp.float32(re))
+        j = int(0)
+        while wp.hash_grid_query_next(query, j):
+            if j != i:
+                lap += (v[j] - vi) * weight(wp.length(x[j] - xi), re)
+        nu = phase_viscosity[phase[i]]
+        vs = vi + dt * (nu * lap_coef * lap + gravity)
+        v_out[i] = vs
+        x_out[i] = xi + dt * vs
+
+    @wp.kernel(module="unique")
+    def explicit_gravity(
+        x: wp.array(dtype=vec),
+        v: wp.array(dtype=vec),
+        gravity: vec,
+        dt: scalar,
+        x_out: wp.array(dtype=vec),
+        v_out: wp.array(dtype=vec),
+    ):
+        """u* = u + dt g; x* = x + dt u* (inviscid scenes)."""
+        i = wp.tid()
+        vs = v[i] + dt * gravity
+        v_out[i] = vs
+        x_out[i] = x[i] + dt * vs
+
+    @wp.kernel(module="unique")
+    def collision(
+        grid: wp.uint64,
+        x: wp.array(dtype=vec),
+        v: wp.array(dtype=vec),
+        phase: wp.array(dtype=wp.int32),
+        phase_density: wp.array(dtype=scalar),
+        distance: scalar,
+        restitution: scalar,
+        dt: scalar,
+        x_out: wp.array(dtype=vec),
+        v_out: wp.array(dtype=vec),
+    ):
+        """Koshizuka et al. 1998 collision model, Jacobi form (reads v, writes v_out)."""
+        i = wp.tid()
+        xi = x[i]
+        vi = v[i]
+        mi = phase_density[phase[i]]
+        dv = vec()
+        query = wp.hash_grid_query(grid, grid_point(xi), wp.float32(distance))
+        j = int(0)
+        while wp.hash_grid_query_next(query, j):
+            if j != i:
+                rij = x[j] - xi
+                r = wp.length(rij)
+                if r < distance and r > zero:
+                    e = rij / r
+                    approach = wp.dot(vi - v[j], e)
+                    if approach > zero:
+                        mj = phase_density[phase[j]]
+                        dv -= e * (approach * mj / (mi + mj) * (one + restitution))
+        v_out[i] = vi + dv
+        x_out[i] = xi + dt * dv
+
+    @wp.kernel(module="unique")
+    def assemble_ppe(
+        grid: wp.uint64,
+        x: wp.array(dtype=vec),
+        n: wp.array(dtype=scalar),
+        free_surface: wp.array(dtype=wp.int32),
+        rho: wp.array(dtype=scalar),  # PPE density of each pressure particle
+        n_pressure: int,
+        re: scalar,
+        lap_coef: scalar,
+        n0: scalar,
+        inv_dt2: scalar,
+        compressibility: scalar,
+        row_capacity: int,
+        columns: wp.array(dtype=int),
+        values: wp.array(dtype=scalar),
+        row_counts: wp.array(dtype=int),
+        rhs: wp.array(dtype=scalar),
+        max_row_count: wp.array(dtype=int),
+    ):
+        """One row of A p = b per pressure particle, in a padded CSR of fixed row capacity.
+
+        Free-surface rows are Dirichlet (p = 0): A_ii = 1, b_i = 0. Other rows hold the negated
+        MPS Laplacian; columns of free-surface neighbours are dropped (their p is 0).
+        Rows whose entries exceed the capacity report it through ``max_row_count``.
+        """
+        i = wp.tid()
+        base = i * row_capacity
+        if free_surface[i] != 0:
+            columns[base] = i
+            values[base] = one
+            row_counts[i] = 1
+            rhs[i] = zero
+            return
+        xi = x[i]
+        diag = rho[i] * compressibility * inv_dt2
+        count = int(1)
+        query = wp.hash_grid_query(grid, grid_point(xi), wp.float32(re))
+        j = int(0)
+        while wp.hash_grid_query_next(query, j):
+            if j != i and j < n_pressure:
+                w = weight(wp.length(x[j] - xi), re)
+                if w > zero:
+                    a = lap_coef * w
+                    diag += a
+                    if free_surface[j] == 0:
+                        if count < row_capacity:
+                            columns[base + count] = j
+                            values[base + count] = -a
+                        count += 1
+        columns[base] = i
+        values[base] = diag
+        row_counts[i] = wp.min(count, row_capacity)
+        wp.atomic_max(max_row_count, 0, count)
+        rhs[i] = rho[i] * inv_dt2 * (n[i] - n0) / n0
+
+    @wp.kernel(module="unique")
+    def clamp_negative(p: wp.array(dtype=scalar)):
+        i = wp.tid()
+        p[i] = wp.max(p[i], zero)
+
+    @wp.kernel(module="unique")
+    def pressure_correction(
+        grid: wp.uint64,
+        x: wp.array(dtype=vec),
+        v: wp.array(dtype=vec),
+        p: wp.array(dtype=scalar),
+        phase: wp.array(dtype=wp.int32),
+        phase_density: wp.array(dtype=scalar),
+        n_pressure: int,
+        re: scalar,
+        grad_coef: scalar,  # d / n0
+        dt: scalar,
+        x_out: wp.array(dtype=vec),
+        v_out: wp.array(dtype=vec),
+    ):
+        """u' = -dt/rho <grad p> with p_min among neighbours; u += u'; x += dt u'. Fluid only."""
+        i = wp.tid()
+        xi = x[i]
+        pmin = p[i]
+        query = wp.hash_grid_query(grid, grid_point(xi), wp.float32(re))
+        j = int(0)
+        while wp.hash_grid_query_next(query, j):
+            if j < n_pressure:
+                if wp.length(x[j] - xi) < re:
+                    pmin = wp.min(pmin, p[j])
+        grad = vec()
+        query = wp.hash_grid_query(grid, grid_point(xi), wp.float32(re))
+        while wp.hash_grid_query_next(query, j):
+            if j != i and j < n_pressure:
+                rij = x[j] - xi
+                r2 = wp.dot(rij, rij)
+                w = weight(wp.sqrt(r2), re)
+                if w > zero:
+                    grad += rij * ((p[j] - pmin) * w / r2)
+        du = grad * (-dt * grad_coef / phase_density[phase[i]])
+        v_out[i] = v[i] + du
+        x_out[i] = xi + dt * du
+
+    @wp.kernel(module="unique")
+    def diagnostics(
+        x: wp.array(dtype=vec),
+        v: wp.array(dtype=vec),
+        lower: vec,
+        upper: vec,
+        out_speed2: wp.array(dtype=scalar),
+        out_counts: wp.array(dtype=int),  # [non-finite, escaped]
+    ):
+        """Max |u|^2, count of non-finite and of escaped fluid particles."""
+        i = wp.tid()
+        xi = x[i]
+        vi = v[i]
+        s2 = wp.dot(vi, vi)
+        finite = wp.isfinite(s2) and wp.isfinite(wp.dot(xi, xi))
+        if not finite:
+            wp.atomic_add(out_counts, 0, 1)
+            return
+        wp.atomic_max(out_speed2, 0, s2)
+        outside = False
+        for a in range(3):
+            if xi[a] < lower[a] or xi[a] > upper[a]:
+                outside = True
+        if outside:
+            wp.atomic_add(out_counts, 1, 1)
+
+    # ---- generic operators on arbitrary fields (tests, probes) ---------------------------------
+    @wp.kernel(module="unique")
+    def field_gradient(
+        grid: wp.uint64,
+        x: wp.array(dtype=vec),
+        phi: wp.array(dtype=scalar),
+        re: scalar,
+        grad_coef: scalar,
+        out: wp.array(dtype=vec),
+    ):
+        """<grad phi>_i = d/n0 sum_j (phi_j - phi_i) r_ij/|r_ij|^2 w(r_ij) over all particles."""
+        i = wp.tid()
+        xi = x[i]
+        g = vec()
+        query = wp.hash_grid_query(grid, grid_point(xi), wp.float32(re))
+        j = int(0)
+        while wp.hash_grid_query_next(query, j):
+            if j != i:
+                rij = x[j] - xi
+                r2 = wp.dot(rij, rij)
+                g += rij * ((phi[j] - phi[i]) * weight(wp.sqrt(r2), re) / r2)
+        out[i] = g * grad_coef
+
+    @wp.kernel(module="unique")
+    def field_laplacian(
+        grid: wp.uint64,
+        x: wp.array(dtype=vec),
+        phi: wp.array(dtype=scalar),
+        re: scalar,
+        lap_coef: scalar,
+        out: wp.array(dtype=scalar),
+    ):
+        """<lap phi>_i = 2d/(lambda n0) sum_j (phi_j - phi_i) w(r_ij) over all particles."""
+        i = wp.tid()
+        xi = x[i]
+        s = zero
+        query = wp.hash_grid_query(grid, grid_point(xi), wp.float32(re))
+        j = int(0)
+        while wp.hash_grid_query_next(query, j):
+            if j != i:
+                s += (phi[j] - phi[i]) * weight(wp.length(x[j] - xi), re)
+        out[i] = s * lap_coef
+
+    return SimpleNamespace(**{k: v for k, v in locals().items() if isinstance(v, wp.Kernel)},
+                           vec=vec, scalar=scalar)

@@ -1,0 +1,61 @@
+"""MPS weight functions w(r; r_e) (method.md section 3).
+
+- ``koshizuka_oka``: w = r_e / r - 1 for r < r_e (Koshizuka & Oka 1996). Singular at r = 0; the
+  collision model keeps particles apart. Here r is floored at 1e-3 r_e so coincident particles give
+  a large but finite weight.
+- ``shakibaeinia_jin``: w = (1 - r/r_e)^3 (1 + r/r_e)^3 for r < r_e (Shakibaeinia & Jin 2010,
+  "A weakly compressible MPS method for modeling of open-boundary free-surface flow", Int. J. Numer.
+  Meth. Fluids 63). Non-singular, smooth at r_e.
+
+Every kernel comes twice, as a NumPy function (model constants n0 and lambda, tests) and as a
+``wp.func`` specialised on the floating-point type, and the two must agree.
+"""
+
+
+import functools
+
+import numpy as np
+import warp as wp
+
+R_FLOOR = 1e-3  # r is floored at R_FLOOR * r_e in the singular kernel
+
+
+def weight_numpy(name: str, r: np.ndarray, re: float) -> np.ndarray:
+    r = np.asarray(r, dtype=np.float64)
+    inside = r < re
+    if name == "koshizuka_oka":
+        w = re / np.maximum(r, R_FLOOR * re) - 1.0
+    elif name == "shakibaeinia_jin":
+        q = r / re
+        w = (1.0 - q) ** 3 * (1.0 + q) ** 3
+    else:
+        raise ValueError(f"unknown kernel {name!r}")
+    return np.where(inside, w, 0.0)
+
+
+@functools.lru_cache(maxsize=None)
+def make_weight(name: str, scalar):
+    """A ``wp.func`` w(r, re) -> scalar for the kernel ``name`` in precision ``scalar``."""
+    if name == "koshizuka_oka":
+        floor = scalar(R_FLOOR)
+
+        @wp.func
+        def weight(r: scalar, re: scalar) -> scalar:
+            if r >= re:
+                return scalar(0.0)
+            return re / wp.max(r, floor * re) - scalar(1.0)
+
+    elif name == "shakibaeinia_jin":
+
+        @wp.func
+        def weight(r: scalar, re: scalar) -> scalar:
+            if r >= re:
+                return scalar(0.0)
+            q = r / re
+            a = scalar(1.0) - q
+            b = scalar(1.0) + q
+            return a * a * a * b * b * b
+
+    else:
+        raise ValueError(f"unknown kernel {name!r}")
+    return weight

@@ -1,0 +1,40 @@
+"""Dam break on a dry bed: the seed paper's case 1 (Fig. 3, Fig. 6, Fig. 9).
+
+A water column 0.15 m wide (x), 0.3 m high and 0.15 m thick (y, 3D only) stands at the left wall
+of a basin 0.6 m long; at t = 0 it collapses. l0 = 0.01 m gives 450 liquid particles in the 2D
+section and 6,750 in 3D, as in the paper. Same aspect ratio (n^2 = 2) as Koshizuka & Oka (1996)
+and Martin & Moyce (1952), whose surge-front data (in ../shared/validation) it is compared with.
+
+    python -m mpmps_warp scenarios/dambreak.py            # 3D
+    python -m mpmps_warp scenarios/dambreak.py --dim 2    # 2D section (also scenarios/dambreak_2d.py)
+"""
+
+from mpmps_warp import FluidBlock, Numerics, Phase, Scene, Tank
+
+COLUMN_WIDTH = 0.15  # m, "a" of Martin & Moyce
+COLUMN_HEIGHT = 0.30  # m
+THICKNESS = 0.15  # m, 3D only
+TANK_LENGTH = 0.60  # m
+TANK_HEIGHT = 0.45  # m
+
+
+def scene(dim: int = 3) -> Scene:
+    if dim == 3:
+        block = FluidBlock("water", (0.0, 0.0, 0.0), (COLUMN_WIDTH, THICKNESS, COLUMN_HEIGHT))
+        tank = Tank((0.0, 0.0, 0.0), (TANK_LENGTH, THICKNESS, TANK_HEIGHT))
+    else:
+        block = FluidBlock("water", (0.0, 0.0), (COLUMN_WIDTH, COLUMN_HEIGHT))
+        tank = Tank((0.0, 0.0), (TANK_LENGTH, TANK_HEIGHT))
+    return Scene(
+        name=f"dambreak-{dim}d",
+        dim=dim,
+        phases=[Phase("water", "liquid", density=1000.0, kinematic_viscosity=1.0e-6),
+                Phase("wall", "solid", density=1000.0)],
+        blocks=[block],
+        tank=tank,
+        t_end=1.0,
+        numerics=Numerics(l0=0.01),
+        description="Dam break on a dry bed, column 0.15 x 0.3 m in a 0.6 m basin",
+        reference="Fayyaz & Kolahdoozan (seed paper) Fig. 3; Koshizuka & Oka 1996; "
+                  "Martin & Moyce 1952 (n^2 = 2)",
+    )
