@@ -25,6 +25,7 @@ PHASE_KINDS = ("liquid", "gas", "solid")
 KERNELS = ("koshizuka_oka", "shakibaeinia_jin")
 PPE_SOLVERS = ("auto", "warp", "scipy")
 PRECISIONS = ("auto", "float32", "float64")
+SOURCE_TERMS = ("density", "mixed")
 
 
 @dataclass
@@ -68,8 +69,10 @@ class Numerics:
     re_number_density: float = 2.1  # x l0, radius for number density and free-surface test
     re_gradient: float = 2.1  # x l0, radius for the pressure gradient
     re_laplacian: float = 3.1  # x l0, radius for the Laplacian (PPE and viscosity)
-    kernel: str = "koshizuka_oka"  # weight function w(r), see kernels/weights.py
+    kernel: str = "shakibaeinia_jin"  # weight function w(r), see kernels/weights.py
     beta: float = 0.97  # free surface where n* < beta n0 (paper Eq. 19)
+    source_term: str = "mixed"  # PPE source: "density" (paper Eq. 11) or "mixed" (Tanaka & Masunaga 2010)
+    source_relaxation: float = 0.01  # gamma of the mixed source's density-deviation term
     dt: float | None = None  # s, fixed time step; None = Courant-limited
     dt_max: float | None = None  # s, largest adaptive step; None = courant * l0 / sqrt(2 g H)
     courant: float = 0.2  # C = dt |u|max / l0 (paper Eq. 18)
@@ -231,6 +234,11 @@ def _validate_scene(s: Scene) -> None:
     _check_number(n.beta, "numerics.beta", positive=True)
     if not 0.5 <= n.beta < 1.0:
         _fail("numerics.beta", f"must lie in [0.5, 1), got {n.beta}", "use 0.97 (the paper)")
+    _check_choice(n.source_term, "numerics.source_term", SOURCE_TERMS)
+    _check_number(n.source_relaxation, "numerics.source_relaxation", positive=True)
+    if n.source_relaxation > 1.0:
+        _fail("numerics.source_relaxation", f"must be <= 1, got {n.source_relaxation}",
+              "use 0.01-0.05 (Tanaka & Masunaga 2010)")
     if n.dt is not None:
         _check_number(n.dt, "numerics.dt", positive=True)
     if n.dt_max is not None:

@@ -193,9 +193,13 @@ class Simulation:
         self._update_number_density(x_star)
 
         # 4. PPE (Eq. 11): assemble, solve, optional clamp
-        self.ppe.assemble(k, self.grid.id, x_star, st.number_density, st.free_surface,
+        mixed = num.source_term == "mixed"
+        self.ppe.assemble(k, self.grid.id, x_star, v_star, st.number_density, st.free_surface,
                           self._rho_ppe, n0=m.n0, lap_coef=m.laplacian_coefficient,
-                          re=m.re_laplacian, dt=dt, compressibility=num.compressibility)
+                          re=m.re_laplacian, dt=dt, compressibility=num.compressibility,
+                          density_weight=num.source_relaxation if mixed else 1.0,
+                          divergence_weight=1.0 if mixed else 0.0, re_div=m.re_gradient,
+                          div_coef=m.gradient_coefficient)
         info = self.ppe.solve(st.pressure, self.solver, num.ppe_tolerance, num.ppe_max_iterations)
         if num.clamp_negative_pressure:
             wp.launch(k.clamp_negative, dim=m.n_pressure, inputs=[st.pressure], device=dev)

@@ -12,6 +12,9 @@ Operators (d = space dimension, w = weight function, n0/lambda of the operator's
 - explicit step       u* = u + dt (nu lap u + g);  x* = x + dt u*                   (Eq. 12, 13)
 - free surface        n*_i < beta n0                                                (Eq. 19)
 - PPE                 -lap p_i + rho kappa / dt^2 p_i = rho / dt^2 (n*_i - n0) / n0 (Eq. 11)
+                      or the mixed source of Tanaka & Masunaga (2010):
+                      ... = gamma rho / dt^2 (n*_i - n0) / n0 - rho / dt <div u*>_i,
+                      <div u>_i = d/n0 sum_j (u_j - u_i).r_ij / |r_ij|^2 w(r_ij)
 - correction          u' = -dt/rho <grad p>;  u = u* + u';  x = x* + dt u'           (Eq. 16, 17)
 - collision           Koshizuka, Tamako & Oka 1998: pairs closer than alpha l0 that approach
                       exchange the normal relative momentum with restitution e.
@@ -151,6 +154,7 @@ def make_kernels(kernel_name: str, scalar) -> SimpleNamespace:
     def assemble_ppe(
         grid: wp.uint64,
         x: wp.array(dtype=vec),
+        v: wp.array(dtype=vec),
         n: wp.array(dtype=scalar),
         free_surface: wp.array(dtype=wp.int32),
         rho: wp.array(dtype=scalar),  # PPE density of each pressure particle
@@ -160,6 +164,10 @@ def make_kernels(kernel_name: str, scalar) -> SimpleNamespace:
         n0: scalar,
         inv_dt2: scalar,
         compressibility: scalar,
+        density_weight: scalar,  # gamma: 1 for the paper's source, ~0.01 in the mixed source
+        divergence_weight: scalar,  # 0 for the paper's source, 1 in the mixed source
+        re_div: scalar,
+        div_coef: scalar,  # d / n0 of the divergence (gradient radius)
         row_capacity: int,
         columns: wp.array(dtype=int),
         values: wp.array(dtype=scalar),
@@ -168,6 +176,8 @@ def make_kernels(kernel_name: str, scalar) -> SimpleNamespace:
         max_row_count: wp.array(dtype=int),
     ):
         """One row of A p = b per pressure particle, in a padded CSR of fixed row capacity.
+
+        The source is density_weight * rho/dt^2 (n* - n0)/n0 - divergence_weight * rho/dt div u*.
 
         Free-surface rows are Dirichlet (p = 0): A_ii = 1, b_i = 0. Other rows hold the negated
         MPS Laplacian; columns of free-surface neighbours are dropped (their p is 0).
@@ -182,13 +192,23 @@ def make_kernels(kernel_name: str, scalar) -> SimpleNamespace:
             rhs[i] = zero
             return
         xi = x[i]
+        vi = v[i]
         diag = rho[i] * compressibility * inv_dt2
         count = int(1)
+        div = zero
         query = wp.hash_grid_query(grid, grid_point(xi), wp.float32(re))
         j = int(0)
         while wp.hash_grid_query_next(query, j):
-            if j != i and j < n_pressure:
-                w = weight(wp.length(x[j] - xi), re)
+            if j == i:
+                continue
+            rij = x[j] - xi
+            r = wp.length(rij)
+            if divergence_weight != zero:
+                wd = weight(r, re_div)
+                if wd > zero:
+                    div += wp.dot(v[j] - vi, rij) * wd / (r * r)
+            if j < n_pressure:
+                w = weight(r, re)
                 if w > zero:
                     a = lap_coef * w
                     diag += a
@@ -201,7 +221,9 @@ def make_kernels(kernel_name: str, scalar) -> SimpleNamespace:
         values[base] = diag
         row_counts[i] = wp.min(count, row_capacity)
         wp.atomic_max(max_row_count, 0, count)
-        rhs[i] = rho[i] * inv_dt2 * (n[i] - n0) / n0
+        dt_inv = wp.sqrt(inv_dt2)
+        rhs[i] = rho[i] * (density_weight * inv_dt2 * (n[i] - n0) / n0
+                           - divergence_weight * dt_inv * div_coef * div)
 
     @wp.kernel(module="unique")
     def clamp_negative(p: wp.array(dtype=scalar)):

@@ -5,6 +5,9 @@ The system (method.md Eq. 11, with the standard compressibility regularisation)
     sum_j a_ij (p_i - p_j) + rho kappa / dt^2 p_i = rho / dt^2 (n*_i - n0) / n0,
     a_ij = 2d / (lambda n0) w(r_ij)
 
+or, with ``numerics.source_term = "mixed"``, the right-hand side of Tanaka & Masunaga (2010):
+gamma rho / dt^2 (n*_i - n0) / n0 - rho / dt <div u*>_i (gamma = ``numerics.source_relaxation``)
+
 is symmetric positive definite: the negated MPS Laplacian with Dirichlet rows (p = 0) for
 free-surface particles. It is stored as a *padded* CSR matrix (``warp.sparse.bsr_zeros`` with a
 uniform ``row_capacity``): row i owns slots ``[i K, i K + row_counts[i])``, so the assembly kernel
@@ -63,8 +66,9 @@ class PressureSystem:
         self.matrix = wps.bsr_zeros(self.n_rows, self.n_rows, self.scalar, device=self.device,
                                     row_capacity=self.row_capacity)
 
-    def assemble(self, kernels, grid_id, x, n, free_surface, rho, *, n0, lap_coef, re, dt,
-                 compressibility) -> int:
+    def assemble(self, kernels, grid_id, x, v, n, free_surface, rho, *, n0, lap_coef, re, dt,
+                 compressibility, density_weight=1.0, divergence_weight=0.0, re_div=0.0,
+                 div_coef=0.0) -> int:
         """Fill A and b from the particles' predicted state. Grows the row capacity if needed.
 
         Returns the largest row length (entries incl. the diagonal) of this step's matrix.
@@ -73,8 +77,10 @@ class PressureSystem:
         for _ in range(4):
             self.max_row_count.zero_()
             wp.launch(kernels.assemble_ppe, dim=self.n_rows, device=self.device,
-                      inputs=[grid_id, x, n, free_surface, rho, self.n_rows, s(re), s(lap_coef),
-                              s(n0), s(1.0 / (dt * dt)), s(compressibility), self.row_capacity],
+                      inputs=[grid_id, x, v, n, free_surface, rho, self.n_rows, s(re),
+                              s(lap_coef), s(n0), s(1.0 / (dt * dt)), s(compressibility),
+                              s(density_weight), s(divergence_weight), s(re_div), s(div_coef),
+                              self.row_capacity],
                       outputs=[self.matrix.columns, self.matrix.values, self.matrix.row_counts,
                                self.rhs, self.max_row_count])
             longest = int(self.max_row_count.numpy()[0])

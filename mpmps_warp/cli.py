@@ -1,0 +1,159 @@
+"""Command line: ``python -m mpmps_warp SCENARIO.py [options]``.
+
+Parses arguments, loads the scenario, runs it with a progress line and prints a summary. Nothing
+physical happens here. Exit status: 0 done, 2 bad input, 3 the simulation went unstable,
+130 interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+
+from . import __version__
+from . import io as outputs
+from .errors import MPSError, ScenarioError
+
+EPILOG = """\
+examples:
+  python -m mpmps_warp scenarios/dambreak.py                       3D dam break to t = 1 s
+  python -m mpmps_warp scenarios/dambreak.py --dim 2 --t-end 0.3   its 2D section
+  python -m mpmps_warp scenarios/hydrostatic.py --set numerics.l0=0.005 --set numerics.courant=0.1
+
+--set takes dotted keys of the Scene: t_end, numerics.<key> (l0, re_number_density,
+re_gradient, re_laplacian, kernel, beta, dt, dt_max, courant, viscous_number, ppe_solver,
+ppe_tolerance, ppe_max_iterations, precision, collision_distance, restitution,
+clamp_negative_pressure, compressibility, max_speed), physics.<key> (gravity, viscosity,
+collision), blocks.<i>.<key>, tank.<key>, phases.<i>.<key>. Values are Python literals.
+
+exit status: 0 finished, 2 bad input, 3 simulation became unstable, 130 interrupted.
+"""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="python -m mpmps_warp",
+        description="Run an MPS (Moving Particle Semi-implicit) scenario on NVIDIA Warp.",
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("scenario", help="path of a scenario file defining scene() -> Scene")
+    p.add_argument("--device", default="cpu",
+                   help="Warp device: cpu (default), cuda or cuda:N")
+    p.add_argument("--t-end", type=float, default=None, metavar="T",
+                   help="simulated end time in seconds (default: the scene's t_end)")
+    p.add_argument("--dim", type=int, choices=(2, 3), default=None,
+                   help="2D section or 3D variant, for scenarios whose scene() takes dim")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a scene setting, e.g. --set numerics.l0=0.005 (repeatable)")
+    p.add_argument("--max-steps", type=int, default=None, metavar="N",
+                   help="stop after N steps (smoke tests)")
+    p.add_argument("--quiet", action="store_true", help="no progress line")
+    p.add_argument("--debug", action="store_true", help="show tracebacks and Warp's messages")
+    p.add_argument("--version", action="version", version=f"mpmps_warp {__version__}")
+    outputs.add_arguments(p)
+    return p
+
+
+class Progress:
+    """Progress line on stderr: simulated time, steps/s, ETA (a line every 10 s without a TTY)."""
+
+    def __init__(self, t_end: float, stream=sys.stderr):
+        self.t_end = t_end
+        self.stream = stream
+        self.tty = stream.isatty()
+        self.start = time.perf_counter()
+        self.last = 0.0
+
+    def on_step(self, sim, info) -> None:
+        now = time.perf_counter()
+        if now - self.last < (0.2 if self.tty else 10.0):
+            return
+        self.last = now
+        elapsed = now - self.start
+        frac = min(info.time / self.t_end, 1.0)
+        rate = info.step / elapsed if elapsed > 0 else 0.0
+        eta = elapsed * (1 - frac) / frac if frac > 0 else math.inf
+        width = 24
+        bar = "#" * int(frac * width) + "-" * (width - int(frac * width))
+        line = (f"[{bar}] t = {info.time:.4f}/{self.t_end:g} s  step {info.step}  "
+                f"{rate:.1f} steps/s  dt {info.dt:.2e} s  C {info.courant:.2f}  "
+                f"PPE {info.ppe.iterations} it  ETA {eta:.0f} s")
+        if self.tty:
+            self.stream.write("\r" + line[:150].ljust(150))
+        else:
+            self.stream.write(line + "\n")
+        self.stream.flush()
+
+    def on_finish(self, sim, error) -> None:
+        if self.tty and self.last > 0:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+def summary(sim, wall: float) -> str:
+    m, st, r = sim.model, sim.state, sim.stats
+    psteps = m.n_fluid * r.steps / wall if wall > 0 else 0.0
+    mean_it = r.ppe_iterations_total / r.steps if r.steps else 0.0
+    lines = [
+        f"scene            {sim.scene.name} ({m.dim}D)",
+        f"device           {sim.device} ({sim.device.name}), {sim.scalar.__name__}, "
+        f"PPE solver {sim.solver}",
+        f"particles        {m.n_fluid} fluid, {m.n_wall} wall, {m.n_dummy} dummy "
+        f"(l0 = {m.l0:g} m)",
+        f"simulated        t = {st.time:.6g} s in {r.steps} steps "
+        f"(dt {r.dt_min:.3g} .. {r.dt_max:.3g} s, max Courant {r.max_courant:.3f})",
+        f"wall time        {wall:.2f} s ({r.wall_time:.2f} s in steps)",
+        f"throughput       {psteps:.4g} particle-steps/s (fluid particles x steps / wall time)",
+        f"PPE iterations   {mean_it:.1f} mean, {r.ppe_iterations_max} max per step "
+        f"(tolerance {sim.scene.numerics.ppe_tolerance:g})",
+    ]
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        import warp as wp
+
+        wp.config.log_level = wp.LOG_INFO if args.debug else wp.LOG_ERROR
+        from .scenario import load_scene
+
+        scene = load_scene(args.scenario, dim=args.dim, overrides=args.overrides)
+        if args.t_end is not None:
+            if not (args.t_end > 0 and math.isfinite(args.t_end)):
+                raise ScenarioError(f"--t-end must be a positive time in seconds, got {args.t_end}",
+                                    field="--t-end", fix="e.g. --t-end 1.0")
+            scene.t_end = args.t_end
+        if args.max_steps is not None and args.max_steps < 1:
+            raise ScenarioError("--max-steps must be >= 1", field="--max-steps", fix="e.g. 10")
+        outputs.check_outputs(args)
+        try:
+            device = wp.get_device(args.device)
+        except Exception as exc:  # noqa: BLE001 - Warp raises plain RuntimeError/ValueError
+            available = ", ".join(str(d) for d in wp.get_devices())
+            raise ScenarioError(f"device {args.device!r} is not available ({exc})",
+                                field="--device", fix=f"use one of: {available}") from exc
+
+        from .stepper import Simulation
+
+        t0 = time.perf_counter()
+        sim = Simulation(scene, device)
+        observers = [] if args.quiet else [Progress(scene.t_end)]
+        observers += outputs.observers_from_args(args, sim)
+        print(f"mpmps_warp {__version__}: {scene.name}, {sim.model.n_fluid} fluid particles, "
+              f"stages: {', '.join(sim.stages)}", file=sys.stderr)
+        sim.run(scene.t_end, observers=observers, max_steps=args.max_steps)
+        print(summary(sim, time.perf_counter() - t0))
+        return 0
+    except KeyboardInterrupt:
+        print("\ninterrupted", file=sys.stderr)
+        return 130
+    except MPSError as exc:
+        if args.debug:
+            raise
+        print(f"error: {exc}", file=sys.stderr)
+        return exc.exit_code
