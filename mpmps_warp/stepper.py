@@ -312,6 +312,32 @@ class Simulation:
                     finish(self, error)
         return self.stats
 
+    # ------------------------------------------------------------------ checkpoint support
+    def controller_state(self) -> dict:
+        """Host-side state beyond the arrays that decides the next steps (time-step control)."""
+        return {"last_speed": float(self._last_speed)}
+
+    def restore(self, arrays: dict, time: float, step: int, dt: float, controller: dict) -> None:
+        """Continue from a checkpoint: ``arrays`` holds positions, velocities, pressure (as
+        written by ``State.numpy()``); the result is bitwise the run that wrote it."""
+        st, m = self.state, self.model
+        for name in ("positions", "velocities", "pressure"):
+            host = np.asarray(arrays[name])
+            target = getattr(st, name)
+            if host.shape[0] != target.shape[0]:
+                raise ValueError(f"checkpoint {name} has {host.shape[0]} entries, this scene "
+                                 f"needs {target.shape[0]}: the checkpoint belongs to another scene")
+            wp.copy(target, wp.array(host, dtype=target.dtype, device=self.device))
+        # the predicted-state buffers carry the solid particles' positions
+        wp.copy(self._x_pred, st.positions)
+        wp.copy(self._v_pred, st.velocities)
+        if self._x_coll is not None:
+            wp.copy(self._x_coll, st.positions)
+            wp.copy(self._v_coll, st.velocities)
+        st.time, st.step, st.dt = float(time), int(step), float(dt)
+        self._last_speed = float(controller["last_speed"])
+        self._update_number_density(st.positions)
+
     # ------------------------------------------------------------------ views
     def fluid_positions(self) -> np.ndarray:
         return self.state.positions.numpy()[: self.model.n_fluid].astype(np.float64)
