@@ -1,0 +1,138 @@
+"""Bad input gets one clear error line that names the field and the fix, exit status 2."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+
+import pytest
+from helpers import ROOT
+
+from mpmps_warp.cli import main
+
+DAMBREAK = str(ROOT / "scenarios" / "dambreak.py")
+
+
+def run_cli(args, capsys):
+    code = main(args)
+    captured = capsys.readouterr()
+    return code, captured.err
+
+
+def write(tmp_path, body, name="case.py"):
+    p = tmp_path / name
+    p.write_text(textwrap.dedent(body))
+    return str(p)
+
+
+GOOD_PREAMBLE = """
+from mpmps_warp import FluidBlock, Numerics, Phase, Scene, Tank
+PHASES = [Phase("water", "liquid", 1000.0, 1e-6), Phase("wall", "solid", 1000.0)]
+"""
+
+
+@pytest.mark.parametrize("args, expected", [
+    (["does/not/exist.py"], ["does not exist", "fix:"]),
+    ([DAMBREAK, "--set", "numerics.l0=-0.01"], ["numerics.l0", "must be > 0"]),
+    ([DAMBREAK, "--set", "numerics.courant=1.5"], ["numerics.courant", "> 1", "fix:"]),
+    ([DAMBREAK, "--set", "numerics.bogus=1"], ["numerics.bogus", "unknown key", "l0"]),
+    ([DAMBREAK, "--set", "numerics.l0='small'"], ["numerics.l0", "expected float"]),
+    ([DAMBREAK, "--set", "numerics.kernel='gauss'"], ["numerics.kernel", "unknown value",
+                                                     "shakibaeinia_jin"]),
+    ([DAMBREAK, "--set", "blocks.0.upper=(0.9, 0.15, 0.3)"], ["outside the tank"]),
+    ([DAMBREAK, "--set", "numerics.l0"], ["has no '='"]),
+    ([DAMBREAK, "--t-end", "-1"], ["--t-end", "positive"]),
+    ([DAMBREAK, "--device", "cuda:7"], ["--device", "not available"]),
+])
+def test_bad_settings(args, expected, capsys):
+    code, err = run_cli(args, capsys)
+    assert code == 2
+    line = err.strip().splitlines()[-1]
+    assert line.startswith("error: ")
+    for text in expected:
+        assert text in line, (text, line)
+
+
+def test_file_that_does_not_parse(tmp_path, capsys):
+    path = write(tmp_path, "def scene(:\n    pass\n")
+    code, err = run_cli([path], capsys)
+    assert code == 2 and "does not parse: line 1" in err
+
+
+def test_file_without_scene_function(tmp_path, capsys):
+    path = write(tmp_path, "x = 1\n")
+    code, err = run_cli([path], capsys)
+    assert code == 2 and "defines no scene() function" in err
+
+
+def test_scene_returning_wrong_type(tmp_path, capsys):
+    path = write(tmp_path, "def scene():\n    return {'l0': 0.01}\n")
+    code, err = run_cli([path], capsys)
+    assert code == 2 and "returned dict, not a Scene" in err
+
+
+def test_unknown_key_in_scenario_file(tmp_path, capsys):
+    path = write(tmp_path, GOOD_PREAMBLE + """
+def scene():
+    return Scene("x", 2, PHASES, [FluidBlock("water", (0, 0), (0.1, 0.1))],
+                 Tank((0, 0), (0.3, 0.3)), t_end=0.1, numerics=Numerics(l0=0.01, dx=3))
+""")
+    code, err = run_cli([path], capsys)
+    assert code == 2 and "unknown key 'dx' in Numerics(...)" in err and "l0" in err
+
+
+def test_wrong_type_in_scenario_file(tmp_path, capsys):
+    path = write(tmp_path, GOOD_PREAMBLE + """
+def scene():
+    return Scene("x", 2, PHASES, [FluidBlock("water", (0, 0), (0.1, 0.1))],
+                 Tank((0, 0), (0.3, 0.3)), t_end="1 s")
+""")
+    code, err = run_cli([path], capsys)
+    assert code == 2 and "t_end: must be a number" in err
+
+
+def test_overlapping_blocks(tmp_path, capsys):
+    path = write(tmp_path, GOOD_PREAMBLE + """
+def scene():
+    return Scene("x", 2, PHASES, [FluidBlock("water", (0, 0), (0.1, 0.1)),
+                                  FluidBlock("water", (0.05, 0.05), (0.2, 0.2))],
+                 Tank((0, 0), (0.3, 0.3)), t_end=0.1)
+""")
+    code, err = run_cli([path], capsys)
+    assert code == 2 and "blocks[1]: fluid block overlaps blocks[0]" in err
+
+
+def test_fluid_outside_tank_and_3d_vector_in_2d(tmp_path, capsys):
+    path = write(tmp_path, GOOD_PREAMBLE + """
+def scene():
+    return Scene("x", 2, PHASES, [FluidBlock("water", (0, 0, 0), (0.1, 0.1, 0.1))],
+                 Tank((0, 0), (0.3, 0.3)), t_end=0.1)
+""")
+    code, err = run_cli([path], capsys)
+    assert code == 2 and "blocks[0].lower: must be a 2-component tuple" in err
+
+
+def test_scenario_that_raises(tmp_path, capsys):
+    path = write(tmp_path, "def scene():\n    return 1 / 0\n")
+    code, err = run_cli([path], capsys)
+    assert code == 2 and "ZeroDivisionError" in err and "(line 2)" in err and "--debug" in err
+
+
+def test_no_traceback_without_debug_and_traceback_with_it(tmp_path):
+    path = write(tmp_path, "def scene(:\n")
+    cmd = [sys.executable, "-m", "mpmps_warp", path]
+    plain = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
+    assert plain.returncode == 2
+    assert "Traceback" not in plain.stderr and "error: " in plain.stderr
+    debug = subprocess.run(cmd + ["--debug"], capture_output=True, text=True, cwd=ROOT)
+    assert "Traceback" in debug.stderr
+
+
+def test_unstable_run_names_step_time_particles_and_cause(capsys):
+    # a fixed time step 100x too large for the dam break: the guard rails must stop it
+    code, err = run_cli([DAMBREAK, "--dim", "2", "--set", "numerics.dt=0.02", "--quiet"], capsys)
+    assert code == 3
+    line = err.strip().splitlines()[-1]
+    assert line.startswith("error: step ") and "t = " in line
+    assert "particle(s)" in line and "numerics.dt" in line
