@@ -262,9 +262,9 @@ class Simulation:
             x = self.state.positions.numpy()[:nf]
             out = np.flatnonzero(((x < m.domain_lower) | (x > m.domain_upper)).any(1))
             where = ", ".join(f"({', '.join(f'{c:.3g}' for c in x[i][: m.dim])})" for i in out[:3])
-            self._fail(f"{counts[1]} fluid particle(s) left the domain "
-                       f"{tuple(np.round(m.domain_lower[: m.dim], 4))} -> "
-                       f"{tuple(np.round(m.domain_upper[: m.dim], 4))}", out.tolist(),
+            box = " -> ".join("(" + ", ".join(f"{c:.4g}" for c in b[: m.dim]) + ")"
+                              for b in (m.domain_lower, m.domain_upper))
+            self._fail(f"{counts[1]} fluid particle(s) left the domain {box}", out.tolist(),
                        "particles passed through a wall (time step too large, Courant "
                        f"{courant:.2g}) or splashed out of the open tank (raise its walls)",
                        detail=f"at {where}")

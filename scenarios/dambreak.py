@@ -15,7 +15,7 @@ COLUMN_WIDTH = 0.15  # m, "a" of Martin & Moyce
 COLUMN_HEIGHT = 0.30  # m
 THICKNESS = 0.15  # m, 3D only
 TANK_LENGTH = 0.60  # m
-TANK_HEIGHT = 0.45  # m
+TANK_HEIGHT = 0.70  # m: the 3D run-up jet on the far wall reaches 0.68 m at l0 = 0.01 m
 
 
 def scene(dim: int = 3) -> Scene:
