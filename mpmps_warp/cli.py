@@ -142,6 +142,7 @@ def main(argv=None) -> int:
 
         t0 = time.perf_counter()
         sim = Simulation(scene, device)
+        outputs.restore_from_args(args, sim)
         observers = [] if args.quiet else [Progress(scene.t_end)]
         observers += outputs.observers_from_args(args, sim)
         print(f"mpmps_warp {__version__}: {scene.name}, {sim.model.n_fluid} fluid particles, "

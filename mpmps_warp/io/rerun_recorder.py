@@ -1,0 +1,306 @@
+"""Rerun recording of a run (``--rrd out.rrd [--log-every K] [--rrd-fields ...]``).
+
+Entities (timelines ``step`` and ``sim_time``; ``static`` = logged once, without a time):
+
+=========================== ======================================================================
+/                           ViewCoordinates (static): y up in 2D, z up in 3D
+/world                      AnnotationContext (static): class 2p = phase p, 2p+1 = phase p at the
+                            free surface, each with its colour and label
+/world/tank                 LineStrips3D (static): the tank's inner faces
+/world/solid                Points3D (static): wall + dummy particles, class of their phase
+/world/liquid, /world/gas   Points3D per fluid phase kind: positions (float32, m), class_ids
+                            (phase + free-surface flag), radius l0/2; per particle also
+                            ``pressure`` [Pa] and ``speed`` [m/s] (float64) and, static,
+                            ``particle_index`` (index into the engine's particle order)
+/fields/pressure            Points3D coloured by pressure (viridis 0 .. rho g H), fluid + wall
+/fields/speed               Points3D coloured by |u| (viridis 0 .. sqrt(2 g H)), fluid
+/series/<name>              Scalars: kinetic_energy [J, J/m in 2D], max_speed [m/s], courant,
+                            dt [s], ppe_iterations, ppe_residual, free_surface_count (fluid
+                            particles flagged), front_position [m] (connected surge front)
+/log                        TextLog: start, end, error
+/info                       TextDocument (static): the scene, units and colour scales
+=========================== ======================================================================
+
+The first state is logged before the first step, then every K-th step (``step % K == 0``) and the
+last state of the run. The file is written through Rerun's file sink (``RecordingStream.save``)
+with a default blueprint (a 3D view with tabs for the colour-mapped fields, and the time series),
+and flushed and closed in ``on_finish``, also when the run stops on an error or Ctrl-C. Rerun
+writes chunks as it goes, so even a killed run leaves a readable file (without the footer).
+
+Rerun stores positions as float32 (its Position3D component): the recording holds the in-memory
+positions rounded to float32; the HDF5 snapshots hold them exactly.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+
+import numpy as np
+
+from .. import __version__
+from ..errors import SimulationError
+from ..probes import front_position
+
+APPLICATION_ID = "mpmps_warp"
+
+# viridis at 0, 1/8, ..., 1 (matplotlib's table, 8-bit)
+_VIRIDIS = np.array([(68, 1, 84), (71, 44, 122), (59, 81, 139), (44, 113, 142), (33, 144, 141),
+                     (39, 173, 129), (92, 200, 99), (170, 220, 50), (253, 231, 37)], dtype=float)
+_KIND_COLOURS = {  # (interior, free surface) per phase kind; further phases of a kind are shaded
+    "liquid": ((31, 119, 180), (170, 225, 255)),
+    "gas": ((214, 39, 40), (255, 170, 170)),
+    "solid": ((120, 120, 120), (120, 120, 120)),
+}
+
+SERIES = {  # name -> (label, unit)
+    "kinetic_energy": ("kinetic energy", None),  # unit depends on dim
+    "max_speed": ("max speed |u|", "m/s"),
+    "courant": ("Courant number dt |u|max / l0", "1"),
+    "dt": ("time step dt", "s"),
+    "ppe_iterations": ("PPE iterations", "1"),
+    "ppe_residual": ("PPE final relative residual", "1"),
+    "free_surface_count": ("free-surface fluid particles", "1"),
+    "front_position": ("surge front x", "m"),
+}
+
+
+def colormap(values: np.ndarray, vmin: float, vmax: float) -> np.ndarray:
+    """RGB uint8 (n, 3) of ``values`` on viridis between vmin and vmax (clipped)."""
+    t = np.clip((np.asarray(values, dtype=np.float64) - vmin) / max(vmax - vmin, 1e-300), 0, 1)
+    t = np.nan_to_num(t, nan=0.0) * (len(_VIRIDIS) - 1)
+    i = np.minimum(t.astype(int), len(_VIRIDIS) - 2)
+    f = (t - i)[:, None]
+    return ((1 - f) * _VIRIDIS[i] + f * _VIRIDIS[i + 1]).round().astype(np.uint8)
+
+
+def _shade(rgb, k: int):
+    if k == 0:
+        return tuple(rgb)
+    factor = 0.65 ** k
+    return tuple(int(c * factor) for c in rgb)
+
+
+def phase_classes(scene) -> list[tuple[int, str, tuple]]:
+    """Annotation classes: 2p for phase p, 2p+1 for phase p at the free surface."""
+    out, seen = [], {}
+    for p, ph in enumerate(scene.phases):
+        k = seen.get(ph.kind, 0)
+        seen[ph.kind] = k + 1
+        inner, surface = _KIND_COLOURS[ph.kind]
+        out.append((2 * p, ph.name, _shade(inner, k)))
+        out.append((2 * p + 1, f"{ph.name} (free surface)", _shade(surface, k)))
+    return out
+
+
+def scales(sim) -> dict:
+    """Colour scales of the field views: pressure 0 .. rho g H, speed 0 .. sqrt(2 g H)."""
+    g = math.sqrt(sum(c * c for c in sim.scene.gravity))
+    rho = float(sim.model.reference_density)
+    return {"pressure": (0.0, rho * g * sim.scene.fluid_height, "Pa"),
+            "speed": (0.0, sim.scene.velocity_scale, "m/s")}
+
+
+def make_blueprint(sim, fields=("pressure", "speed")):
+    import rerun.blueprint as rrb
+
+    m, t = sim.model, sim.scene.tank
+    lo = np.zeros(3)
+    hi = np.zeros(3)
+    lo[: m.dim], hi[: m.dim] = t.lower, t.upper
+    centre = 0.5 * (lo + hi)
+    size = float(np.max(hi - lo))
+    if m.dim == 2:
+        eye = rrb.EyeControls3D(kind=rrb.Eye3DKind.Orbital, position=centre + [0, 0, 1.6 * size],
+                                look_target=centre, eye_up=[0, 1, 0])
+    else:
+        eye = rrb.EyeControls3D(kind=rrb.Eye3DKind.Orbital,
+                                position=centre + [0.35 * size, -1.6 * size, 0.7 * size],
+                                look_target=centre, eye_up=[0, 0, 1])
+    sc = scales(sim)
+    views = [rrb.Spatial3DView(name="particles (phase, free surface)", origin="/",
+                               contents=["/world/**"], eye_controls=eye)]
+    for f in fields:
+        lo_, hi_, unit = sc[f]
+        views.append(rrb.Spatial3DView(name=f"{f} ({lo_:g} .. {hi_:.3g} {unit}, viridis)",
+                                       origin="/", contents=[f"/fields/{f}", "/world/tank"],
+                                       eye_controls=eye))
+    series = [rrb.TimeSeriesView(name=label, origin=f"/series/{name}")
+              for name, (label, _unit) in SERIES.items()]
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Vertical(rrb.Tabs(*views), rrb.TextLogView(name="log", origin="/log"),
+                         row_shares=[5, 1]),
+            rrb.Grid(*series, grid_columns=2),
+            column_shares=[3, 2],
+        ),
+        rrb.TimePanel(timeline="sim_time"),
+        collapse_panels=False,
+    )
+
+
+class RerunRecorder:
+    """Observer streaming a run into an .rrd file (see the module docstring)."""
+
+    def __init__(self, sim, path, every: int = 1, fields=("pressure", "speed")):
+        import rerun as rr
+
+        self.rr = rr
+        self.path = str(path)
+        self.every = int(every)
+        self.fields = tuple(fields)
+        self.last_step = None
+        self.closed = False
+        m = sim.model
+        self._mass = m.phase_density[sim.particles.phase[: m.n_fluid]] * m.l0 ** m.dim
+        self._groups = self._fluid_groups(sim)
+        self._scales = scales(sim)
+        self.rec = rr.RecordingStream(APPLICATION_ID)
+        self.rec.set_log_time_enabled(False)
+        self.rec.save(self.path, default_blueprint=make_blueprint(sim, self.fields))
+        try:
+            self.rec.send_recording_name(f"{sim.scene.name} (mpmps_warp {__version__})")
+            self._log_static(sim)
+            self._log_state(sim, None)
+        except BaseException:
+            self.close()
+            raise
+
+    # ------------------------------------------------------------------ static content
+    def _fluid_groups(self, sim):
+        """(entity, particle indices or slice) per fluid phase kind."""
+        m, scene = sim.model, sim.scene
+        kinds = np.array([scene.phases[p].kind for p in sim.particles.phase[: m.n_fluid]])
+        groups = []
+        for kind in ("liquid", "gas"):
+            idx = np.flatnonzero(kinds == kind)
+            if idx.size == 0:
+                continue
+            if idx.size == idx[-1] - idx[0] + 1:
+                idx = slice(int(idx[0]), int(idx[-1]) + 1)
+            groups.append((f"world/{kind}", idx))
+        return groups
+
+    def _log_static(self, sim) -> None:
+        rr, rec, m, scene = self.rr, self.rec, sim.model, sim.scene
+        rec.log("/", rr.ViewCoordinates.RIGHT_HAND_Y_UP if m.dim == 2
+                else rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+        rec.log("world", rr.AnnotationContext(phase_classes(scene)), static=True)
+        radius = 0.5 * m.l0
+        phase = np.asarray(sim.particles.phase, dtype=np.uint16)
+        solid = sim.particles.positions[m.n_fluid:].astype(np.float32)
+        rec.log("world/solid", rr.Points3D(solid, radii=radius, class_ids=2 * phase[m.n_fluid:]),
+                static=True)
+        t = scene.tank
+        lo, hi = np.zeros(3), np.zeros(3)
+        lo[: m.dim], hi[: m.dim] = t.lower, t.upper
+        if m.dim == 2:
+            strips = [[(lo[0], hi[1], 0), (lo[0], lo[1], 0), (hi[0], lo[1], 0), (hi[0], hi[1], 0)]]
+        else:
+            c = lambda x, y, z: (x, y, z)  # noqa: E731
+            strips = [[c(lo[0], lo[1], hi[2]), c(lo[0], lo[1], lo[2]), c(hi[0], lo[1], lo[2]),
+                       c(hi[0], lo[1], hi[2])],
+                      [c(lo[0], hi[1], hi[2]), c(lo[0], hi[1], lo[2]), c(hi[0], hi[1], lo[2]),
+                       c(hi[0], hi[1], hi[2])]]
+            strips += [[c(x, lo[1], lo[2]), c(x, hi[1], lo[2])] for x in (lo[0], hi[0])]
+        rec.log("world/tank", rr.LineStrips3D(strips, radii=0.25 * radius, colors=(60, 60, 60)),
+                static=True)
+        for entity, idx in self._groups:
+            rec.log(entity, rr.Points3D.from_fields(radii=radius), static=True)
+            rec.log(entity, rr.AnyValues(particle_index=np.arange(m.n_fluid)[idx].astype(np.int64)),
+                    static=True)
+        for f in self.fields:
+            rec.log(f"fields/{f}", rr.Points3D.from_fields(radii=radius), static=True)
+        dim_unit = "J" if m.dim == 3 else "J/m (per unit thickness)"
+        for name, (label, unit) in SERIES.items():
+            unit = dim_unit if name == "kinetic_energy" else unit
+            rec.log(f"series/{name}", rr.SeriesLines(names=f"{label} [{unit}]"), static=True)
+        legend = "\n".join(f"- `{f}`: viridis from {lo_:g} to {hi_:.4g} {u}"
+                           for f, (lo_, hi_, u) in self._scales.items() if f in self.fields)
+        text = (f"# {scene.name}\n\n{scene.description}\n\nmpmps_warp {__version__}; "
+                f"{m.n_fluid} fluid, {m.n_wall} wall, {m.n_dummy} dummy particles, l0 = {m.l0:g} m, "
+                f"{sim.scalar.__name__} on {sim.device}.\n\nTimelines: `step`, `sim_time` (s). "
+                "Positions in m (float32), pressure in Pa, speed in m/s.\n\nColour scales:\n"
+                f"{legend}\n\n## Scene\n\n```json\n"
+                f"{json.dumps(scene.to_dict(), indent=1, sort_keys=True)}\n```\n")
+        rec.log("info", rr.TextDocument(text, media_type=rr.MediaType.MARKDOWN), static=True)
+
+    # ------------------------------------------------------------------ per step
+    def _log_state(self, sim, info) -> None:
+        rr, rec, m, st = self.rr, self.rec, sim.model, sim.state
+        nf, npres = m.n_fluid, m.n_pressure
+        x = np.array(st.positions.numpy(), dtype=np.float64)  # copies: never log device views
+        v = np.array(st.velocities.numpy()[:nf], dtype=np.float64)
+        p = np.array(st.pressure.numpy(), dtype=np.float64)
+        surface = np.array(st.free_surface.numpy()[:nf], dtype=np.uint16)
+        phase = np.asarray(sim.particles.phase[:nf], dtype=np.uint16)
+        speed = np.sqrt(np.einsum("ij,ij->i", v, v))
+        x32 = x[:npres].astype(np.float32)
+        classes = 2 * phase + (surface != 0)
+
+        rec.set_time("step", sequence=int(st.step))
+        rec.set_time("sim_time", duration=float(st.time))
+        for entity, idx in self._groups:
+            rec.log(entity, rr.Points3D(x32[:nf][idx], class_ids=classes[idx]),
+                    rr.AnyValues(pressure=p[:nf][idx], speed=speed[idx]))
+        if "pressure" in self.fields:
+            lo, hi, _ = self._scales["pressure"]
+            rec.log("fields/pressure", rr.Points3D(x32, colors=colormap(p[:npres], lo, hi)))
+        if "speed" in self.fields:
+            lo, hi, _ = self._scales["speed"]
+            rec.log("fields/speed", rr.Points3D(x32[:nf], colors=colormap(speed, lo, hi)))
+
+        values = {
+            "kinetic_energy": float(0.5 * np.dot(self._mass, speed * speed)),
+            "max_speed": float(speed.max()) if nf else 0.0,
+            "free_surface_count": int(np.count_nonzero(surface)),
+            "front_position": front_position(x[:nf, : m.dim], m.l0),
+        }
+        if info is not None:
+            values.update(courant=info.courant, dt=info.dt, ppe_iterations=info.ppe.iterations,
+                          ppe_residual=info.ppe.residual)
+        for name, value in values.items():
+            rec.log(f"series/{name}", rr.Scalars(float(value)))
+        if self.last_step is None:
+            rec.log("log", rr.TextLog(f"start at step {st.step}, t = {st.time:.6g} s",
+                                      level="INFO"))
+        self.last_step = st.step
+
+    def on_step(self, sim, info) -> None:
+        if info.step % self.every == 0:
+            self._log_state(sim, info)
+
+    def on_finish(self, sim, error) -> None:
+        if self.closed:
+            return
+        rr, rec = self.rr, self.rec
+        try:
+            st = sim.state
+            if error is None or isinstance(error, SimulationError):
+                if self.last_step != st.step:
+                    self._log_state(sim, None)
+            rec.set_time("step", sequence=int(st.step))
+            rec.set_time("sim_time", duration=float(st.time))
+            if error is None:
+                rec.log("log", rr.TextLog(f"finished at step {st.step}, t = {st.time:.6g} s",
+                                          level="INFO"))
+            elif isinstance(error, KeyboardInterrupt):
+                rec.log("log", rr.TextLog(f"interrupted after step {st.step}", level="WARN"))
+            else:
+                rec.log("log", rr.TextLog(f"stopped with {type(error).__name__}: {error}",
+                                          level="ERROR"))
+        except Exception as exc:  # noqa: BLE001 - the file must be closed whatever happens
+            print(f"error: recording the end of the run in {self.path} failed: {exc}",
+                  file=sys.stderr)
+        finally:
+            self.close()
+
+    def close(self) -> None:
+        if self.closed:
+            return
+        self.closed = True
+        try:
+            self.rec.flush()
+        finally:
+            self.rec.disconnect()

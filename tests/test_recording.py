@@ -1,0 +1,406 @@
+"""Recording and replay (issue 3): Rerun streams, HDF5 snapshots + XDMF, restartable checkpoints.
+
+All on the CPU device, 2D dam break (450 fluid particles), tens of steps.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import signal
+import subprocess
+import sys
+import time
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+import warp as wp  # noqa: E402
+
+wp.config.log_level = wp.LOG_ERROR
+
+from mpmps_warp import cli  # noqa: E402
+from mpmps_warp import io as outputs  # noqa: E402
+from mpmps_warp.errors import ScenarioError, SimulationError  # noqa: E402
+from mpmps_warp.io import checkpoint, hdf5, rrd  # noqa: E402
+from mpmps_warp.scenario import load_scene  # noqa: E402
+from mpmps_warp.stepper import Simulation  # noqa: E402
+
+SCENARIO = str(ROOT / "scenarios" / "dambreak.py")
+
+
+def make_sim(**kw) -> Simulation:
+    return Simulation(load_scene(SCENARIO, dim=2, **kw), "cpu")
+
+
+def parse(*argv) -> argparse.Namespace:
+    return cli.build_parser().parse_args([SCENARIO, "--dim", "2", *argv])
+
+
+def observers(args, sim) -> list:
+    outputs.check_outputs(args)
+    return outputs.observers_from_args(args, sim)
+
+
+class Capture:
+    """Copies of the in-memory state at chosen steps."""
+
+    def __init__(self, steps):
+        self.steps = set(steps)
+        self.states = {}
+
+    def on_step(self, sim, info):
+        if info.step in self.steps:
+            self.states[info.step] = {k: np.array(v, copy=True)
+                                      for k, v in sim.state.numpy().items()}
+            self.states[info.step]["time"] = sim.state.time
+
+    def on_finish(self, sim, error):
+        pass
+
+
+class Inject:
+    """Raise ``exc`` after step ``at`` (the observers before it have seen that step)."""
+
+    def __init__(self, at, exc):
+        self.at, self.exc = at, exc
+
+    def on_step(self, sim, info):
+        if info.step == self.at:
+            raise self.exc
+
+    def on_finish(self, sim, error):
+        pass
+
+
+def test_recordings_read_back_equal_the_in_memory_state(tmp_path):
+    rrd_path, h5_path = tmp_path / "out.rrd", tmp_path / "out.h5"
+    sim = make_sim()
+    args = parse("--rrd", str(rrd_path), "--h5", str(h5_path), "--h5-every", "4")
+    cap = Capture({8, 12})
+    sim.run(observers=observers(args, sim) + [cap], max_steps=12)
+    final = sim.state.numpy()
+    nf = sim.model.n_fluid
+
+    info = rrd.summary(rrd_path)
+    assert info["footer"] and info["step_range"] == (0, 12) and len(info["steps"]) == 13
+    for entity in ("/world/liquid", "/world/solid", "/fields/pressure", "/fields/speed",
+                   "/series/kinetic_energy", "/series/ppe_iterations", "/series/front_position"):
+        assert entity in info["entities"]
+    assert info["time_range"][1] == pytest.approx(sim.state.time, abs=1e-9)
+
+    store, _ = rrd.load(rrd_path)
+    for step, state in [(8, cap.states[8]), (12, final)]:
+        # Rerun stores positions as float32: bitwise equal to the state rounded to float32
+        x = rrd.fluid_positions(rrd_path, step, store=store)
+        assert x.dtype == np.float32
+        np.testing.assert_array_equal(x, state["positions"][:nf].astype(np.float32))
+        np.testing.assert_array_equal(rrd.fluid_field(rrd_path, step, "pressure", store=store),
+                                      state["pressure"][:nf])
+        speed = np.linalg.norm(state["velocities"][:nf], axis=1)
+        np.testing.assert_allclose(rrd.fluid_field(rrd_path, step, "speed", store=store), speed,
+                                   rtol=1e-15, atol=0)
+        data = rrd.read_step(rrd_path, step, store=store)
+        classes = data["/world/liquid"]["Points3D:class_ids"]
+        np.testing.assert_array_equal(classes % 2, state["free_surface"][:nf])
+    np.testing.assert_array_equal(
+        rrd.read_step(rrd_path, 12, store=store)["/world/solid"]["Points3D:positions"],
+        final["positions"][nf:].astype(np.float32))
+
+    steps, times, dts = rrd.series(rrd_path, "dt", store=store)
+    assert list(steps) == list(range(1, 13)) and dts[-1] == sim.state.dt
+    _, _, ke = rrd.series(rrd_path, "kinetic_energy", store=store)
+    assert ke[0] == 0.0 and ke[-1] > 0
+
+    # HDF5: exact (float64 on the CPU device), every 4 steps plus the first and last state
+    assert [s for s, _ in hdf5.list_snapshots(h5_path)] == [0, 4, 8, 12]
+    for step, state in [(8, cap.states[8]), (12, final)]:
+        snap = hdf5.read_snapshot(h5_path, step)
+        for name in hdf5.SNAPSHOT_FIELDS:
+            np.testing.assert_array_equal(snap[name], state[name])
+        assert snap["time"] == state.get("time", sim.state.time)
+
+
+def test_hdf5_metadata_and_xdmf_sidecar(tmp_path):
+    import h5py
+
+    h5_path = tmp_path / "out.h5"
+    sim = make_sim()
+    sim.run(observers=observers(parse("--h5", str(h5_path), "--h5-every", "3"), sim), max_steps=6)
+    with h5py.File(h5_path, "r") as f:
+        assert f.attrs["format"] == hdf5.FORMAT
+        assert f.attrs["package_version"] == __import__("mpmps_warp").__version__
+        assert f["scene"].attrs["name"] == "dambreak-2d" and f["scene"].attrs["dim"] == 2
+        assert f["scene/numerics"].attrs["l0"] == 0.01
+        assert f["scene/numerics"].attrs["dt"] == "None"
+        assert f["scene/phases/0"].attrs["density"] == 1000.0
+        assert f["model"].attrs["n_fluid"] == 450 and f["model"].attrs["n0"] == sim.model.n0
+        snap = f["snapshots/00000006"]
+        units = {k: snap[k].attrs["units"] for k in snap}
+        assert units == {"positions": "m", "velocities": "m/s", "pressure": "Pa",
+                         "number_density": "1", "free_surface": "1"}
+        assert snap.attrs["dt"] == sim.state.dt
+
+        # the sidecar is a valid XDMF document whose every HDF reference resolves to a dataset
+        # of the stated shape, one grid per snapshot at the snapshot's time
+        tree = ET.parse(tmp_path / "out.xdmf")
+        grids = tree.getroot().findall("./Domain/Grid/Grid")
+        assert [float(g.find("Time").get("Value")) for g in grids] == \
+               [t for _, t in hdf5.list_snapshots(h5_path)]
+        refs = 0
+        for item in tree.getroot().iter("DataItem"):
+            if item.get("Format") != "HDF":
+                continue
+            file_name, dataset = item.text.split(":")
+            assert file_name == "out.h5"
+            dims = tuple(int(d) for d in item.get("Dimensions").split())
+            assert f[dataset].shape == dims
+            refs += 1
+        assert refs == 7 * len(grids)
+        n = int(grids[0].find("Topology").get("NumberOfElements"))
+        assert n == sim.model.n_pressure
+
+
+def _cli(*argv, capsys=None) -> int:
+    return cli.main([SCENARIO, "--dim", "2", "--quiet", *argv])
+
+
+def test_restart_is_bitwise_identical(tmp_path):
+    n = 20
+    a, b, c = (str(tmp_path / f"{k}.h5") for k in "abc")
+    assert _cli("--max-steps", str(n), "--checkpoint", a) == 0
+    assert _cli("--max-steps", str(n // 2), "--checkpoint-every", str(n // 2),
+                "--checkpoint", b) == 0
+    assert _cli("--restart", b, "--max-steps", str(n // 2), "--checkpoint", c) == 0
+    straight, restarted = checkpoint.read_checkpoint(a), checkpoint.read_checkpoint(c)
+    assert straight["attrs"]["step"] == restarted["attrs"]["step"] == n
+    for key in ("time", "dt", "controller"):
+        assert straight["attrs"][key] == restarted["attrs"][key]
+    for name in ("positions", "velocities", "pressure", "number_density", "free_surface"):
+        sa, sc = straight["arrays"][name], restarted["arrays"][name]
+        assert sa.tobytes() == sc.tobytes(), name  # bitwise
+    # and not trivially: the run moved between the checkpoint and the end
+    half = checkpoint.read_checkpoint(b)["arrays"]["positions"]
+    assert not np.array_equal(half, restarted["arrays"]["positions"])
+
+
+def test_restart_in_memory_continues_bitwise(tmp_path):
+    straight = make_sim()
+    straight.run(max_steps=14)
+    first = make_sim()
+    first.run(max_steps=7)
+    path = checkpoint.write_checkpoint(first, tmp_path / "ckpt.h5")
+    second = make_sim()
+    checkpoint.restore(second, path)
+    assert (second.state.step, second.state.time) == (first.state.step, first.state.time)
+    second.run(max_steps=7)
+    for name in ("positions", "velocities", "pressure"):
+        assert getattr(straight.state, name).numpy().tobytes() == \
+               getattr(second.state, name).numpy().tobytes()
+
+
+def test_restart_refuses_a_checkpoint_of_another_scene(tmp_path, capsys):
+    ckpt = str(tmp_path / "ckpt.h5")
+    assert _cli("--max-steps", "2", "--checkpoint", ckpt) == 0
+    capsys.readouterr()
+    assert _cli("--restart", ckpt, "--set", "blocks.0.upper=(0.2,0.3)", "--max-steps", "1") == 2
+    err = capsys.readouterr().err
+    assert "belongs to another scene" in err and "n_fluid" in err and "fix:" in err
+    hydro = str(ROOT / "scenarios" / "hydrostatic.py")
+    assert cli.main([hydro, "--quiet", "--restart", ckpt, "--max-steps", "1"]) == 2
+    assert "belongs to another scene" in capsys.readouterr().err
+    not_ckpt = tmp_path / "snap.h5"
+    assert _cli("--max-steps", "1", "--h5", str(not_ckpt)) == 0
+    capsys.readouterr()
+    assert _cli("--restart", str(not_ckpt), "--max-steps", "1") == 2
+    assert "not a mpmps_warp checkpoint" in capsys.readouterr().err
+
+
+def test_files_stay_valid_after_an_injected_exception(tmp_path):
+    rrd_path, h5_path = tmp_path / "out.rrd", tmp_path / "out.h5"
+    ckpt = tmp_path / "ckpt.h5"
+    sim = make_sim()
+    args = parse("--rrd", str(rrd_path), "--h5", str(h5_path), "--h5-every", "5",
+                 "--checkpoint-every", "5", "--checkpoint", str(ckpt))
+    cap = Capture({10})
+    with pytest.raises(RuntimeError, match="injected"):
+        sim.run(observers=observers(args, sim) + [cap, Inject(12, RuntimeError("injected"))],
+                max_steps=40)
+    nf = sim.model.n_fluid
+    info = rrd.summary(rrd_path)
+    assert info["footer"] and info["step_range"] == (0, 12)
+    np.testing.assert_array_equal(rrd.fluid_positions(rrd_path, 12),
+                                  sim.state.numpy()["positions"][:nf].astype(np.float32))
+    # the last checkpoint is the one of step 10 (nothing new on an unknown error) and restarts
+    ck = checkpoint.read_checkpoint(ckpt)
+    assert ck["attrs"]["step"] == 10 and not ck["attrs"]["failed"]
+    np.testing.assert_array_equal(ck["arrays"]["positions"], cap.states[10]["positions"])
+    again = make_sim()
+    checkpoint.restore(again, ckpt)
+    np.testing.assert_array_equal(again.state.numpy()["positions"], cap.states[10]["positions"])
+    assert [s for s, _ in hdf5.list_snapshots(h5_path)] == [0, 5, 10]
+    assert not list(tmp_path.glob(".*tmp*"))
+
+
+def test_blow_up_writes_the_failing_state(tmp_path, capsys):
+    rrd_path, h5_path, ckpt = tmp_path / "out.rrd", tmp_path / "out.h5", tmp_path / "ckpt.h5"
+    sim = make_sim()
+    args = parse("--rrd", str(rrd_path), "--h5", str(h5_path), "--checkpoint-every", "5",
+                 "--checkpoint", str(ckpt), "--log-every", "5")
+    boom = SimulationError("injected blow-up", 7, 0.0)
+    with pytest.raises(SimulationError):
+        sim.run(observers=observers(args, sim) + [Inject(7, boom)], max_steps=40)
+    failing = checkpoint.read_checkpoint(checkpoint.failed_path(ckpt))
+    assert failing["attrs"]["step"] == 7 and failing["attrs"]["failed"]
+    assert "injected blow-up" in failing["attrs"]["error"]
+    np.testing.assert_array_equal(failing["arrays"]["positions"], sim.state.numpy()["positions"])
+    assert checkpoint.read_checkpoint(ckpt)["attrs"]["step"] == 5  # last good one kept
+    assert "failing state (step 7)" in capsys.readouterr().err
+    snap = hdf5.read_snapshot(h5_path)
+    assert snap["step"] == 7 and "injected blow-up" in snap["error"]
+    data = rrd.read_step(rrd_path, 7)
+    assert "/world/liquid" in data  # the failing state is recorded although 7 % 5 != 0
+    assert any("injected blow-up" in t for t in data["/log"]["TextLog:text"])
+
+
+def test_killed_run_leaves_readable_files(tmp_path):
+    rrd_path, h5_path, ckpt = tmp_path / "out.rrd", tmp_path / "out.h5", tmp_path / "ckpt.h5"
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    cmd = [sys.executable, "-m", "mpmps_warp", SCENARIO, "--dim", "2", "--quiet",
+           "--rrd", str(rrd_path), "--h5", str(h5_path), "--h5-every", "5",
+           "--checkpoint-every", "5", "--checkpoint", str(ckpt)]
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    try:
+        deadline = time.time() + 60
+        while time.time() < deadline:
+            if ckpt.exists() and checkpoint.read_checkpoint(ckpt)["attrs"]["step"] >= 25:
+                break
+            assert proc.poll() is None, proc.stderr.read().decode()
+            time.sleep(0.1)
+        else:
+            pytest.fail("the run did not reach step 25 in 60 s")
+    finally:
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+    assert proc.returncode == -signal.SIGKILL
+    # the last checkpoint is complete and restartable
+    sim = make_sim()
+    attrs = checkpoint.restore(sim, ckpt)
+    assert attrs["step"] >= 25 and attrs["step"] % 5 == 0
+    # the recording has no footer but is readable, and its steps agree with the checkpoint
+    info = rrd.summary(rrd_path)
+    assert not info["footer"]
+    assert info["step_range"][0] == 0 and len(info["steps"]) >= 5
+    step = max(s for s in info["steps"] if s <= attrs["step"])
+    x = rrd.fluid_positions(rrd_path, step)
+    assert np.isfinite(x).all()
+    if step == attrs["step"]:
+        np.testing.assert_array_equal(
+            x, sim.state.numpy()["positions"][: sim.model.n_fluid].astype(np.float32))
+    # snapshots flushed after each write: the file opens and holds step 0 .. at least 20
+    steps = [s for s, _ in hdf5.list_snapshots(h5_path)]
+    assert steps[0] == 0 and steps[-1] >= 20
+
+
+def test_checkpoint_write_is_atomic(tmp_path, monkeypatch):
+    sim = make_sim()
+    sim.run(max_steps=3)
+    ckpt = tmp_path / "ckpt.h5"
+    writer = checkpoint.CheckpointWriter(sim, ckpt, every=3)
+    writer.on_step(sim, type("Info", (), {"step": 3})())
+    good = ckpt.read_bytes()
+    sim.run(max_steps=3)
+
+    def full_disk(*_a, **_k):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(checkpoint, "write_scene", full_disk)  # fails mid-write
+    with pytest.raises(outputs.OutputError, match="previous checkpoint"):
+        writer.on_step(sim, type("Info", (), {"step": 6})())
+    assert ckpt.read_bytes() == good
+    assert checkpoint.read_checkpoint(ckpt)["attrs"]["step"] == 3
+    assert not list(tmp_path.glob(".*tmp*"))
+
+
+@pytest.mark.parametrize("option", ["--rrd", "--h5", "--checkpoint"])
+def test_bad_output_paths_fail_before_the_run(tmp_path, capsys, option):
+    afile = tmp_path / "file.txt"
+    afile.write_text("x")
+    for path, expect in [(tmp_path / "missing" / "out.x", "does not exist"),
+                         (tmp_path, "is a folder"),
+                         (afile / "out.x", "is a file, not a folder")]:
+        assert _cli(option, str(path), "--max-steps", "1") == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and expect in err[0] and "fix:" in err[0] and option in err[0]
+    assert not list((tmp_path).glob("*.rrd"))
+
+
+def test_disk_running_full_mid_run_stops_cleanly(tmp_path):
+    rrd_path, h5_path = tmp_path / "out.rrd", tmp_path / "out.h5"
+    sim = make_sim()
+    obs = observers(parse("--rrd", str(rrd_path), "--h5", str(h5_path), "--h5-every", "2"), sim)
+    guard = obs[0]
+    assert isinstance(guard, outputs.DiskGuard)
+    guard.every, guard.min_free = 1, 0
+
+    class Fill:  # the disk "fills" after step 6
+        def on_step(self, sim, info):
+            if info.step == 6:
+                guard.min_free = 1 << 62
+
+        def on_finish(self, sim, error):
+            pass
+
+    with pytest.raises(outputs.OutputError, match="step 7: only"):
+        sim.run(observers=obs + [Fill()], max_steps=20)
+    assert rrd.summary(rrd_path)["entities"]["/world/liquid"]["steps"] == (0, 6, 7)
+    assert [s for s, _ in hdf5.list_snapshots(h5_path)] == [0, 2, 4, 6]
+
+
+def test_outputs_are_lazy():
+    code = ("import sys, warp as wp; wp.config.log_level = wp.LOG_ERROR\n"
+            "from mpmps_warp import cli\n"
+            f"assert cli.main([{SCENARIO!r}, '--dim', '2', '--max-steps', '2', '--quiet']) == 0\n"
+            "bad = [m for m in ('rerun', 'h5py') if m in sys.modules]\n"
+            "assert not bad, bad\n")
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+
+
+def test_cli_records_and_replay_tool_lists_and_exports(tmp_path, capsys):
+    import importlib.util
+
+    rrd_path, h5_path = tmp_path / "out.rrd", tmp_path / "out.h5"
+    assert _cli("--max-steps", "6", "--rrd", str(rrd_path), "--h5", str(h5_path),
+                "--log-every", "2") == 0
+    assert rrd_path.stat().st_size > 0 and h5_path.stat().st_size > 0
+    assert (tmp_path / "out.xdmf").exists()
+    spec = importlib.util.spec_from_file_location("replay", ROOT / "tools" / "replay.py")
+    replay = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(replay)
+    capsys.readouterr()
+    assert replay.main(["info", str(rrd_path)]) == 0
+    out = capsys.readouterr().out
+    assert "steps 0..6 (4 logged)" in out and "/world/liquid" in out and "/series/courant" in out
+    npz = tmp_path / "s6.npz"
+    assert replay.main(["export", str(rrd_path), "--step", "6", "-o", str(npz)]) == 0
+    data = np.load(npz)
+    snap = hdf5.read_snapshot(h5_path, 6)  # the last state is always a snapshot
+    nf = len(data["positions"])
+    np.testing.assert_array_equal(data["positions"], snap["positions"][:nf].astype(np.float32))
+    np.testing.assert_array_equal(data["pressure"], snap["pressure"][:nf])
+    import h5py
+
+    with h5py.File(h5_path, "r") as f:
+        n_solid = int(f["model"].attrs["n_wall"] + f["model"].attrs["n_dummy"])
+    assert int(data["step"]) == 6 and data["solid_positions"].shape == (n_solid, 3)
+    assert replay.main(["export", str(rrd_path), "--step", "4", "-o", str(tmp_path / "s4.h5")]) == 0
+    assert replay.main(["export", str(rrd_path), "--step", "5"]) == 2
+    assert "step 5 is not in" in capsys.readouterr().err

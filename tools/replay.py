@@ -1,0 +1,168 @@
+"""Inspect or export a recording (.rrd, read through Rerun's own API) or an HDF5 snapshot file.
+
+    python tools/replay.py info out.rrd                    entities, steps, time range
+    python tools/replay.py info out.h5                     snapshots, scene, fields
+    python tools/replay.py export out.rrd --step 120 -o step120.npz   (or .h5)
+    python tools/replay.py export out.rrd                  the last recorded step
+    python tools/replay.py series out.rrd kinetic_energy   step, sim_time, value as CSV
+
+To watch the recording, open it in the Rerun viewer: ``rerun out.rrd``.
+Exported arrays: ``positions`` (n_fluid, 3) float32 m in the engine's particle order, ``pressure``
+[Pa] and ``speed`` [m/s] per fluid particle, ``solid_positions`` (static walls), ``step``, ``time``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+
+def _fmt_steps(steps) -> str:
+    if not steps:
+        return "-"
+    lo, hi, n = steps
+    return f"{lo}..{hi} ({n})"
+
+
+def info_rrd(path) -> str:
+    from mpmps_warp.io import rrd
+
+    s = rrd.summary(path)
+    lines = [f"{path}: Rerun recording, {s['bytes'] / 1e6:.3g} MB, {s['chunks']} chunks"
+             + ("" if s["footer"] else " (no footer: the run was killed; data up to the last "
+                                       "flush)")]
+    if s["step_range"] is not None:
+        t0, t1 = s["time_range"]
+        lines.append(f"steps {s['step_range'][0]}..{s['step_range'][1]} "
+                     f"({len(s['steps'])} logged), sim_time {t0:.6g} .. {t1:.6g} s")
+    else:
+        lines.append("no time-stamped data")
+    width = max(len(e) for e in s["entities"])
+    lines.append(f"{'entity'.ljust(width)}  {'rows':>5}  {'steps':<16}  components")
+    for name, e in s["entities"].items():
+        steps = "static" if e["static"] else _fmt_steps(e["steps"])
+        lines.append(f"{name.ljust(width)}  {e['rows']:>5}  {steps:<16}  "
+                     f"{', '.join(e['components'])}")
+    return "\n".join(lines)
+
+
+def info_h5(path) -> str:
+    import h5py
+
+    lines = []
+    with h5py.File(path, "r") as f:
+        fmt = f.attrs.get("format", "?")
+        lines.append(f"{path}: {fmt} (format {f.attrs.get('format_version')}, mpmps_warp "
+                     f"{f.attrs.get('package_version')})")
+        if "scene" in f:
+            sc = f["scene"].attrs
+            lines.append(f"scene {sc.get('name')} ({sc.get('dim')}D), t_end {sc.get('t_end')} s")
+        if "snapshots" in f:
+            snaps = sorted((int(g.attrs["step"]), float(g.attrs["time"]), "error" in g.attrs)
+                           for g in f["snapshots"].values())
+            if snaps:
+                lines.append(f"{len(snaps)} snapshots, steps {snaps[0][0]}..{snaps[-1][0]}, "
+                             f"t {snaps[0][1]:.6g} .. {snaps[-1][1]:.6g} s"
+                             + ("; the last holds the failing state" if snaps[-1][2] else ""))
+                g = f["snapshots"][f"{snaps[-1][0]:08d}"]
+                for k in g:
+                    lines.append(f"  {k:<16} {str(g[k].shape):<12} {g[k].dtype}  "
+                                 f"[{g[k].attrs.get('units', '')}]")
+        else:
+            lines.append(f"step {f.attrs.get('step')}, t = {f.attrs.get('time')} s, "
+                         f"dt = {f.attrs.get('dt')} s"
+                         + (f"; failing state: {f.attrs.get('error')}" if f.attrs.get("failed")
+                            else ""))
+            for k in ("positions", "velocities", "pressure"):
+                if k in f:
+                    lines.append(f"  {k:<16} {str(f[k].shape):<12} {f[k].dtype}")
+    return "\n".join(lines)
+
+
+def export_step(path, step: int | None) -> dict:
+    """Arrays of one recorded step of an .rrd file (default: the last)."""
+    from mpmps_warp.io import rrd
+
+    store, _ = rrd.load(path)
+    if step is None:
+        steps = rrd.summary(path)["entities"].get("/world/liquid", {}).get("steps")
+        if not steps:
+            raise KeyError(f"{path} holds no particle steps")
+        step = steps[1]
+    data = rrd.read_step(path, step, store=store)
+    out = {"step": np.int64(step), "time": np.float64(data["_time"]),
+           "positions": rrd.fluid_positions(path, step, store=store),
+           "pressure": rrd.fluid_field(path, step, "pressure", store=store),
+           "speed": rrd.fluid_field(path, step, "speed", store=store)}
+    solid = data.get("/world/solid", {})
+    if "Points3D:positions" in solid:
+        out["solid_positions"] = solid["Points3D:positions"]
+    return out
+
+
+def write_export(arrays: dict, out) -> None:
+    out = Path(out)
+    if out.suffix in (".h5", ".hdf5"):
+        import h5py
+
+        units = {"positions": "m", "solid_positions": "m", "pressure": "Pa", "speed": "m/s",
+                 "time": "s", "step": "1"}
+        with h5py.File(out, "w") as f:
+            for k, v in arrays.items():
+                ds = f.create_dataset(k, data=v)
+                ds.attrs["units"] = units.get(k, "")
+    else:
+        np.savez(out, **arrays)
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="python tools/replay.py", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = p.add_subparsers(dest="command", required=True)
+    pi = sub.add_parser("info", help="what a recording or snapshot/checkpoint file holds")
+    pi.add_argument("path")
+    pe = sub.add_parser("export", help="write one recorded step to .npz or .h5")
+    pe.add_argument("path")
+    pe.add_argument("--step", type=int, default=None, help="step to export (default: the last)")
+    pe.add_argument("-o", "--out", default=None,
+                    help="output .npz or .h5 (default: <recording>_step<N>.npz)")
+    ps = sub.add_parser("series", help="a scalar time series as CSV")
+    ps.add_argument("path")
+    ps.add_argument("name", help="kinetic_energy, max_speed, courant, dt, ppe_iterations, "
+                                 "ppe_residual, free_surface_count, front_position")
+    args = p.parse_args(argv)
+    path = Path(args.path)
+    try:
+        if not path.exists():
+            raise FileNotFoundError(f"{path} does not exist")
+        if args.command == "info":
+            print(info_h5(path) if path.suffix in (".h5", ".hdf5") else info_rrd(path))
+        elif args.command == "export":
+            arrays = export_step(path, args.step)
+            out = args.out or path.with_name(f"{path.stem}_step{int(arrays['step'])}.npz")
+            write_export(arrays, out)
+            print(f"step {int(arrays['step'])} (t = {float(arrays['time']):.6g} s): "
+                  f"{len(arrays['positions'])} fluid particles -> {out}")
+        else:
+            from mpmps_warp.io import rrd
+
+            steps, times, values = rrd.series(path, args.name)
+            print(f"step,sim_time_s,{args.name}")
+            for s, t, v in zip(steps, times, values):
+                print(f"{s},{t:.9g},{v:.9g}")
+    except (KeyError, FileNotFoundError, OSError, ValueError) as exc:
+        msg = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
+        print(f"error: {msg}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
