@@ -115,6 +115,8 @@ def test_recordings_read_back_equal_the_in_memory_state(tmp_path):
 
     steps, times, dts = rrd.series(rrd_path, "dt", store=store)
     assert list(steps) == list(range(1, 13)) and dts[-1] == sim.state.dt
+    assert times[-1] == rrd.read_step(rrd_path, 12, store=store)["_time"]
+    assert times[-1] == pytest.approx(sim.state.time, abs=1e-9)  # stored in ns
     _, _, ke = rrd.series(rrd_path, "kinetic_energy", store=store)
     assert ke[0] == 0.0 and ke[-1] > 0
 
@@ -285,6 +287,7 @@ def test_killed_run_leaves_readable_files(tmp_path):
             time.sleep(0.1)
         else:
             pytest.fail("the run did not reach step 25 in 60 s")
+        time.sleep(1.5)  # the recorder flushes the stream to the file once a second
     finally:
         proc.send_signal(signal.SIGKILL)
         proc.wait()
@@ -293,19 +296,22 @@ def test_killed_run_leaves_readable_files(tmp_path):
     sim = make_sim()
     attrs = checkpoint.restore(sim, ckpt)
     assert attrs["step"] >= 25 and attrs["step"] % 5 == 0
-    # the recording has no footer but is readable, and its steps agree with the checkpoint
+    state = sim.state.numpy()
+    # snapshots are flushed one by one: the file opens and holds the checkpoint's step, equal
+    snaps = [s for s, _ in hdf5.list_snapshots(h5_path)]
+    assert snaps[0] == 0 and attrs["step"] in snaps
+    np.testing.assert_array_equal(hdf5.read_snapshot(h5_path, attrs["step"])["positions"],
+                                  state["positions"])
+    # the recording has no footer but is readable: steps 0 .. S without gaps, S past the step
+    # seen 1.5 s before the kill, and its positions equal the snapshots'
     info = rrd.summary(rrd_path)
     assert not info["footer"]
-    assert info["step_range"][0] == 0 and len(info["steps"]) >= 5
-    step = max(s for s in info["steps"] if s <= attrs["step"])
-    x = rrd.fluid_positions(rrd_path, step)
-    assert np.isfinite(x).all()
-    if step == attrs["step"]:
-        np.testing.assert_array_equal(
-            x, sim.state.numpy()["positions"][: sim.model.n_fluid].astype(np.float32))
-    # snapshots flushed after each write: the file opens and holds step 0 .. at least 20
-    steps = [s for s, _ in hdf5.list_snapshots(h5_path)]
-    assert steps[0] == 0 and steps[-1] >= 20
+    steps = info["entities"]["/world/liquid"]["steps"]
+    assert steps[0] == 0 and steps[1] >= 25 and steps[2] == steps[1] + 1
+    common = max(s for s in snaps if s <= steps[1])
+    np.testing.assert_array_equal(
+        rrd.fluid_positions(rrd_path, common),
+        hdf5.read_snapshot(h5_path, common)["positions"][: sim.model.n_fluid].astype(np.float32))
 
 
 def test_checkpoint_write_is_atomic(tmp_path, monkeypatch):

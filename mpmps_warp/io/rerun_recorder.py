@@ -21,7 +21,8 @@ Entities (timelines ``step`` and ``sim_time``; ``static`` = logged once, without
 /info                       TextDocument (static): the scene, units and colour scales
 =========================== ======================================================================
 
-The first state is logged before the first step, then every K-th step (``step % K == 0``) and the
+The time series are buffered and sent as columns, and the stream flushed to the file, at least
+once a second, so a killed run loses about the last second at most. The first state is logged before the first step, then every K-th step (``step % K == 0``) and the
 last state of the run. The file is written through Rerun's file sink (``RecordingStream.save``)
 with a default blueprint (a 3D view with tabs for the colour-mapped fields, and the time series),
 and flushed and closed in ``on_finish``, also when the run stops on an error or Ctrl-C. Rerun
@@ -36,6 +37,7 @@ from __future__ import annotations
 import json
 import math
 import sys
+import time
 
 import numpy as np
 
@@ -44,6 +46,9 @@ from ..errors import SimulationError
 from ..probes import front_position
 
 APPLICATION_ID = "mpmps_warp"
+SERIES_BATCH = 256  # time-series rows are sent in batches of at most this many logged steps,
+SERIES_SECONDS = 1.0  # or at least once a second of wall time (and at the end of the run)
+FLUSH_SECONDS = 1.0  # the stream is flushed to the file at least this often
 
 # viridis at 0, 1/8, ..., 1 (matplotlib's table, 8-bit)
 _VIRIDIS = np.array([(68, 1, 84), (71, 44, 122), (59, 81, 139), (44, 113, 142), (33, 144, 141),
@@ -156,6 +161,9 @@ class RerunRecorder:
         self._mass = m.phase_density[sim.particles.phase[: m.n_fluid]] * m.l0 ** m.dim
         self._groups = self._fluid_groups(sim)
         self._scales = scales(sim)
+        self._series: dict = {}  # name -> [(step, time, value)] not yet sent
+        self._series_rows = 0
+        self._series_sent = self._flushed = time.perf_counter()
         self.rec = rr.RecordingStream(APPLICATION_ID)
         self.rec.set_log_time_enabled(False)
         self.rec.save(self.path, default_blueprint=make_blueprint(sim, self.fields))
@@ -261,11 +269,34 @@ class RerunRecorder:
             values.update(courant=info.courant, dt=info.dt, ppe_iterations=info.ppe.iterations,
                           ppe_residual=info.ppe.residual)
         for name, value in values.items():
-            rec.log(f"series/{name}", rr.Scalars(float(value)))
+            self._series.setdefault(name, []).append((int(st.step), float(st.time), float(value)))
+        self._series_rows += 1
+        now = time.perf_counter()
+        if self._series_rows >= SERIES_BATCH or now - self._series_sent >= SERIES_SECONDS:
+            self._send_series()
+            if now - self._flushed >= FLUSH_SECONDS:  # bound what a killed run loses
+                self.rec.flush()
+                self._flushed = time.perf_counter()
         if self.last_step is None:
             rec.log("log", rr.TextLog(f"start at step {st.step}, t = {st.time:.6g} s",
                                       level="INFO"))
         self.last_step = st.step
+
+    def _send_series(self) -> None:
+        """Send the buffered time-series rows as columns (one call per series: far cheaper
+        than one log call per value)."""
+        rr = self.rr
+        for name, rows in self._series.items():
+            if not rows:
+                continue
+            steps, times, values = (np.array(c) for c in zip(*rows))
+            self.rec.send_columns(f"series/{name}",
+                                  indexes=[rr.TimeColumn("step", sequence=steps),
+                                           rr.TimeColumn("sim_time", duration=times)],
+                                  columns=rr.Scalars.columns(scalars=values))
+            rows.clear()
+        self._series_rows = 0
+        self._series_sent = time.perf_counter()
 
     def on_step(self, sim, info) -> None:
         if info.step % self.every == 0:
@@ -294,7 +325,10 @@ class RerunRecorder:
             print(f"error: recording the end of the run in {self.path} failed: {exc}",
                   file=sys.stderr)
         finally:
-            self.close()
+            try:
+                self._send_series()
+            finally:
+                self.close()
 
     def close(self) -> None:
         if self.closed:
