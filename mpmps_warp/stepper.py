@@ -6,13 +6,34 @@
 
 The stage list is built once from the scene's physics switches: a switched-off term has no stage,
 so it is neither compiled nor launched. Every step ends with one small read-back of diagnostics
-(max speed, non-finite and escaped counts) that drives the Courant time-step control and the
-guard rails; a run that goes unphysical stops with a :class:`~mpmps_warp.errors.SimulationError`
-naming the step, the time, the particles and the likely cause.
+(max speed, non-finite and escaped counts, dt, free-surface count, PPE iterations and residual,
+PPE row overflow) that drives the guard rails; a run that goes unphysical stops with a
+:class:`~mpmps_warp.errors.SimulationError` naming the step, the time, the particles and the
+likely cause.
+
+Execution. A step is a fixed sequence of kernel launches on preallocated arrays (nothing is
+allocated per step); the Courant time step is computed on the device (``controller`` kernel, the
+same float64 arithmetic as :meth:`Simulation.choose_dt`) and read from a device array by the
+kernels, so nothing in a step needs the host until the final read-back:
+
+- on CUDA with the ``warp`` PPE solver and conditional graph nodes (CUDA >= 12.4), the whole step,
+  the CG's device-side convergence loop included, is captured once in a CUDA graph and replayed
+  (``graph=True``, the default there); the read-back is the only synchronisation per step;
+- elsewhere (CPU, the ``scipy`` solver, ``graph=False``, or while stage timers are on) the same
+  launches are issued one by one.
+
+The PPE row capacity is checked lazily: an overflowing row is reported through the read-back and
+the step is then redone from a copy of its start state with a larger capacity, bitwise as if the
+capacity had been large enough from the start.
+
+``Simulation(..., timers=True)`` (or ``sim.set_timers(True)``) synchronises the device around
+each stage and accumulates milliseconds per stage in ``sim.timers``; off (the default), no stage
+waits for the device.
 """
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time as _time
 from dataclasses import dataclass, field
@@ -22,12 +43,17 @@ import warp as wp
 
 from .errors import SimulationError
 from .geometry import build_particles
+from .kernels import mps as _mps
 from .kernels.mps import make_kernels
 from .model import Model, build_model
 from .scene import Scene
-from .solvers.ppe import PressureSystem, SolveInfo, resolve_solver
+from .solvers.ppe import PressureSystem, SolveInfo, device_loop_supported, resolve_solver
+from .solvers.ppe import solve_info_from_device
 from .state import State, make_state
 
+_NO_TIMER = contextlib.nullcontext()
+MAX_GRID_DIM = 1024  # hash-grid cells per axis (positions wrap around beyond it)
+MAX_GRID_CELLS = 1 << 24  # hash-grid cells in all (8 bytes each)
 
 @dataclass
 class StepInfo:
@@ -59,8 +85,56 @@ def _precision(name: str, device) -> type:
     return {"float32": wp.float32, "float64": wp.float64}[name]
 
 
+
+class StageTimers:
+    """Milliseconds per stage, each stage bracketed by ``wp.synchronize_device`` so that no stage
+    is charged with work the device was still doing for the one before."""
+
+    def __init__(self, device):
+        self.device = wp.get_device(device)
+        self.ms: dict[str, float] = {}
+        self.steps = 0
+
+    def reset(self) -> None:
+        self.ms.clear()
+        self.steps = 0
+
+    def add(self, name: str, ms: float) -> None:
+        self.ms[name] = self.ms.get(name, 0.0) + ms
+
+    @contextlib.contextmanager
+    def stage(self, name: str):
+        wp.synchronize_device(self.device)
+        t0 = _time.perf_counter()
+        try:
+            yield
+        finally:
+            wp.synchronize_device(self.device)
+            self.add(name, (_time.perf_counter() - t0) * 1e3)
+
+    def per_step(self) -> dict[str, float]:
+        """Mean milliseconds per step of each stage."""
+        n = max(self.steps, 1)
+        return {k: v / n for k, v in self.ms.items()}
+
+
 class Simulation:
-    def __init__(self, scene: Scene, device: str | None = "cpu"):
+    """One MPS run on one Warp device.
+
+    Keyword options (all optional, none changes the physics):
+
+    - ``timers``: accumulate milliseconds per stage in ``self.timers`` (synchronises the device
+      around every stage; steps then run launch by launch, not as a graph).
+    - ``graph``: capture the step in a CUDA graph (default: where possible, see the module doc).
+    - ``grid_cell``: hash-grid cell edge as a multiple of the largest effective radius (default
+      1). A smaller cell visits fewer candidate neighbours per query but more cells; it changes
+      the order in which neighbours are summed, so results differ in the last bits.
+    - ``spmv_tile``: lanes per matrix row of the CUDA sparse product in the PPE solve (0: Warp's
+      heuristic).
+    """
+
+    def __init__(self, scene: Scene, device: str | None = "cpu", *, timers: bool = False,
+                 graph: bool | None = None, grid_cell: float = 1.0, spmv_tile: int = 0):
         scene.validate()
         self.scene = scene
         self.device = wp.get_device(device)
@@ -84,7 +158,9 @@ class Simulation:
         self._v_coll = wp.clone(self.state.velocities) if self._collision_on else None
         self._grid_points = (None if self.scalar is wp.float32
                              else wp.zeros(m.n_total, dtype=wp.vec3, device=dev))
+        self.grid_cell = float(grid_cell) * m.grid_cell
         self.grid = wp.HashGrid(*self._grid_dims(), device=dev)
+        self.grid.reserve(m.n_total)
 
         rho = m.phase_density[self.particles.phase[: m.n_pressure]].copy()
         rho[m.n_fluid:] = m.reference_density  # wall rows use the liquid's density
@@ -95,9 +171,20 @@ class Simulation:
         self._lower = self.vec(*m.domain_lower)
         self._upper = self.vec(*m.domain_upper)
         capacity = int(1.5 * (m.laplacian_lattice.neighbours + 1)) + 1
-        self.ppe = PressureSystem(m.n_pressure, capacity, self.scalar, dev)
+        self.ppe = PressureSystem(m.n_pressure, capacity, self.scalar, dev, spmv_tile=spmv_tile)
         self._speed2 = wp.zeros(1, dtype=self.scalar, device=dev)
         self._counts = wp.zeros(3, dtype=int, device=dev)
+        # device-side step control and the packed read-back
+        self._params = wp.zeros(2, dtype=wp.float64, device=dev)  # [dt, 1/dt^2]
+        self._last_speed_dev = wp.zeros(1, dtype=wp.float64, device=dev)
+        self._free_surface_count = wp.zeros(1, dtype=int, device=dev)
+        self._report = wp.zeros(_mps.REPORT_SIZE, dtype=wp.float64, device=dev)
+        self._no_iterations = wp.zeros(1, dtype=int, device=dev)
+        self._no_residual = wp.zeros(1, dtype=self.scalar, device=dev)
+        # start-of-step copies, to redo a step whose PPE rows overflowed the capacity
+        self._backup_x = wp.empty(m.n_fluid, dtype=self.vec, device=dev)
+        self._backup_v = wp.empty(m.n_fluid, dtype=self.vec, device=dev)
+        self._backup_p = wp.empty(m.n_pressure, dtype=self.scalar, device=dev)
 
         self.dt_max = num.dt_max if num.dt_max is not None else num.courant * m.l0 / scene.velocity_scale
         self.max_speed_limit = num.max_speed if num.max_speed is not None else 10.0 * scene.velocity_scale
@@ -105,7 +192,17 @@ class Simulation:
         self.dt_viscous = num.viscous_number * m.l0 ** 2 / nu_max if nu_max > 0 else math.inf
         self.stages = self._stage_names()
         self.stats = RunStats()
+        self._timers = StageTimers(dev) if timers else None
+        if graph is None:
+            graph = self.solver == "warp" and device_loop_supported(dev)
+        elif graph and not (self.solver == "warp" and device_loop_supported(dev)):
+            raise ValueError("graph=True needs a CUDA device with conditional graph nodes "
+                             "(CUDA >= 12.4) and the 'warp' PPE solver")
+        self.use_graph = bool(graph)
+        self._graph = None
+        self._graph_generation = None
         self._last_speed = float(np.abs(self.particles.velocities).max()) * math.sqrt(3)
+        self._upload_last_speed()
         self._update_number_density(self.state.positions)  # n and flags at t = 0
 
     # ------------------------------------------------------------------ set-up helpers
@@ -126,9 +223,12 @@ class Simulation:
     def _grid_dims(self):
         m = self.model
         ext = m.domain_upper - m.domain_lower
-        dims = [max(1, min(256, int(math.ceil(e / m.grid_cell)))) for e in ext]
+        dims = [max(1, min(MAX_GRID_DIM, int(math.ceil(e / self.grid_cell)))) for e in ext]
         if m.dim == 2:
             dims[2] = 1
+        while dims[0] * dims[1] * dims[2] > MAX_GRID_CELLS:
+            a = int(np.argmax(dims))
+            dims[a] = max(1, dims[a] // 2)
         return dims
 
     def _build_grid(self, x: wp.array) -> None:
@@ -138,18 +238,39 @@ class Simulation:
             wp.launch(self.kernels.to_grid_points, dim=self.model.n_total, inputs=[x],
                       outputs=[self._grid_points], device=self.device)
             points = self._grid_points
-        self.grid.build(points, self.model.grid_cell)
+        self.grid.build(points, self.grid_cell)
 
     def _update_number_density(self, x: wp.array) -> None:
         m = self.model
         self._build_grid(x)
-        wp.launch(self.kernels.number_density, dim=m.n_pressure, device=self.device,
-                  inputs=[self.grid.id, x, self.scalar(m.re_number_density),
+        self._free_surface_count.zero_()
+        wp.launch(self.kernels.number_density_cells, dim=m.n_total, device=self.device,
+                  inputs=[self.grid.id, m.n_pressure, x, self.scalar(m.re_number_density),
                           self.scalar(m.beta * m.n0)],
-                  outputs=[self.state.number_density, self.state.free_surface])
+                  outputs=[self.state.number_density, self.state.free_surface,
+                           self._free_surface_count])
+
+    def _upload_last_speed(self) -> None:
+        wp.copy(self._last_speed_dev,
+                wp.array([self._last_speed], dtype=wp.float64, device=self.device))
+
+    # ------------------------------------------------------------------ stage timers
+    @property
+    def timers(self) -> StageTimers | None:
+        """Per-stage milliseconds (``None`` unless timers are on)."""
+        return self._timers
+
+    def set_timers(self, on: bool) -> StageTimers | None:
+        """Switch the stage timers on (a fresh :class:`StageTimers`) or off."""
+        self._timers = StageTimers(self.device) if on else None
+        return self._timers
+
+    def _stage(self, name: str):
+        return _NO_TIMER if self._timers is None else self._timers.stage(name)
 
     # ------------------------------------------------------------------ time step
     def choose_dt(self) -> float:
+        """The next step's dt as the host sees it (the device's controller computes the same)."""
         num = self.scene.numerics
         if num.dt is not None:
             return float(num.dt)
@@ -158,75 +279,164 @@ class Simulation:
             dt = min(dt, num.courant * self.model.l0 / self._last_speed)
         return dt
 
-    def step(self) -> StepInfo:
-        t0 = _time.perf_counter()
+    def _enqueue_step(self) -> SolveInfo | None:
+        """Launch every stage of one step (or record it, inside a graph capture). Returns the PPE
+        result if the host already knows it, else None (it comes with the read-back)."""
         m, k, s, dev = self.model, self.kernels, self.scalar, self.device
         st = self.state
         num = self.scene.numerics
-        dt = self.choose_dt()
-        nf = m.n_fluid
+        nf, nt = m.n_fluid, m.n_total
+        stage = self._stage
+        grid = self.grid.id
+        params = self._params
+
+        # 0. dt on the device; copies of the start state (to redo an overflowing step)
+        with stage("dt control + backup"):
+            dt_fixed = float(num.dt) if num.dt is not None else 0.0
+            wp.launch(k.controller, dim=1, device=dev,
+                      inputs=[self._last_speed_dev, wp.float64(dt_fixed),
+                              wp.float64(min(self.dt_max, self.dt_viscous)),
+                              wp.float64(num.courant * m.l0)],
+                      outputs=[params])
+            wp.copy(self._backup_x, st.positions, count=nf)
+            wp.copy(self._backup_v, st.velocities, count=nf)
+            wp.copy(self._backup_p, st.pressure)
 
         # 1. explicit viscosity + gravity, prediction (Eq. 12, 13)
         if self.scene.physics.viscosity:
-            self._build_grid(st.positions)
-            wp.launch(k.explicit_viscosity_gravity, dim=nf, device=dev,
-                      inputs=[self.grid.id, st.positions, st.velocities, st.phase,
-                              self._phase_viscosity, s(m.re_laplacian), s(m.laplacian_coefficient),
-                              self._gravity, s(dt)],
-                      outputs=[self._x_pred, self._v_pred])
+            with stage("neighbour grid"):
+                self._build_grid(st.positions)
+            with stage("explicit forces"):
+                wp.launch(k.explicit_viscosity_gravity_cells, dim=nt, device=dev,
+                          inputs=[grid, nf, st.positions, st.velocities, st.phase,
+                                  self._phase_viscosity, s(m.re_laplacian),
+                                  s(m.laplacian_coefficient), self._gravity, params],
+                          outputs=[self._x_pred, self._v_pred])
         else:
-            wp.launch(k.explicit_gravity, dim=nf, device=dev,
-                      inputs=[st.positions, st.velocities, self._gravity, s(dt)],
-                      outputs=[self._x_pred, self._v_pred])
+            with stage("explicit forces"):
+                wp.launch(k.explicit_gravity_params, dim=nf, device=dev,
+                          inputs=[st.positions, st.velocities, self._gravity, params],
+                          outputs=[self._x_pred, self._v_pred])
         x_star, v_star = self._x_pred, self._v_pred
 
         # 2. collision model (Koshizuka et al. 1998)
         if self._collision_on:
-            self._build_grid(x_star)
-            wp.launch(k.collision, dim=nf, device=dev,
-                      inputs=[self.grid.id, x_star, v_star, st.phase, self._phase_density,
-                              s(num.collision_distance * m.l0), s(num.restitution), s(dt)],
-                      outputs=[self._x_coll, self._v_coll])
+            with stage("neighbour grid"):
+                self._build_grid(x_star)
+            with stage("collision"):
+                wp.launch(k.collision_cells, dim=nt, device=dev,
+                          inputs=[grid, nf, x_star, v_star, st.phase, self._phase_density,
+                                  s(num.collision_distance * m.l0), s(num.restitution), params],
+                          outputs=[self._x_coll, self._v_coll])
             x_star, v_star = self._x_coll, self._v_coll
 
         # 3. number density at x*, free surface (Eq. 19)
-        self._update_number_density(x_star)
+        with stage("neighbour grid"):
+            self._build_grid(x_star)
+        with stage("number density"):
+            self._free_surface_count.zero_()
+            wp.launch(k.number_density_cells, dim=nt, device=dev,
+                      inputs=[grid, m.n_pressure, x_star, s(m.re_number_density),
+                              s(m.beta * m.n0)],
+                      outputs=[st.number_density, st.free_surface, self._free_surface_count])
 
         # 4. PPE (Eq. 11): assemble, solve, optional clamp
         mixed = num.source_term == "mixed"
-        self.ppe.assemble(k, self.grid.id, x_star, v_star, st.number_density, st.free_surface,
-                          self._rho_ppe, n0=m.n0, lap_coef=m.laplacian_coefficient,
-                          re=m.re_laplacian, dt=dt, compressibility=num.compressibility,
-                          density_weight=num.source_relaxation if mixed else 1.0,
-                          divergence_weight=1.0 if mixed else 0.0, re_div=m.re_gradient,
-                          div_coef=m.gradient_coefficient)
-        info = self.ppe.solve(st.pressure, self.solver, num.ppe_tolerance, num.ppe_max_iterations)
-        if num.clamp_negative_pressure:
-            wp.launch(k.clamp_negative, dim=m.n_pressure, inputs=[st.pressure], device=dev)
+        with stage("PPE assembly"):
+            self.ppe.assemble_into(k, grid, nt, x_star, v_star, st.number_density,
+                                   st.free_surface, self._rho_ppe, params, n0=m.n0,
+                                   lap_coef=m.laplacian_coefficient, re=m.re_laplacian,
+                                   compressibility=num.compressibility,
+                                   density_weight=num.source_relaxation if mixed else 1.0,
+                                   divergence_weight=1.0 if mixed else 0.0, re_div=m.re_gradient,
+                                   div_coef=m.gradient_coefficient)
+        with stage("PPE solve"):
+            if self.solver == "warp":
+                info = self.ppe.enqueue_solve(st.pressure, num.ppe_tolerance,
+                                              num.ppe_max_iterations)
+            else:
+                info = self.ppe.solve(st.pressure, self.solver, num.ppe_tolerance,
+                                      num.ppe_max_iterations)
 
         # 5. pressure-gradient correction (Eq. 16, 17), written back into the state
-        wp.launch(k.pressure_correction, dim=nf, device=dev,
-                  inputs=[self.grid.id, x_star, v_star, st.pressure, st.phase, self._phase_density,
-                          m.n_pressure, s(m.re_gradient), s(m.gradient_coefficient), s(dt)],
-                  outputs=[st.positions, st.velocities])
+        with stage("correction"):
+            if num.clamp_negative_pressure:
+                wp.launch(k.clamp_negative, dim=m.n_pressure, inputs=[st.pressure], device=dev)
+            wp.launch(k.pressure_correction_cells, dim=nt, device=dev,
+                      inputs=[grid, nf, x_star, v_star, st.pressure, st.phase,
+                              self._phase_density, m.n_pressure, s(m.re_gradient),
+                              s(m.gradient_coefficient), params],
+                      outputs=[st.positions, st.velocities])
 
-        # 6. diagnostics and guard rails
-        self._speed2.zero_()
-        self._counts.zero_()
-        wp.launch(k.diagnostics, dim=nf, device=dev,
-                  inputs=[st.positions, st.velocities, self._lower, self._upper],
-                  outputs=[self._speed2, self._counts])
-        speed = math.sqrt(max(float(self._speed2.numpy()[0]), 0.0))
-        counts = self._counts.numpy()
+        # 6. diagnostics, packed into one array for the read-back
+        with stage("diagnostics + read-back"):
+            self._speed2.zero_()
+            self._counts.zero_()
+            wp.launch(k.diagnostics, dim=nf, device=dev,
+                      inputs=[st.positions, st.velocities, self._lower, self._upper],
+                      outputs=[self._speed2, self._counts])
+            if info is None:
+                iters, rnorm2, atol2 = self.ppe.device_result
+            else:
+                iters, rnorm2, atol2 = self._no_iterations, self._no_residual, self._no_residual
+            wp.launch(k.report, dim=1, device=dev,
+                      inputs=[self._speed2, self._counts, params, self._free_surface_count,
+                              self.ppe.overflow, iters, rnorm2, atol2],
+                      outputs=[self._last_speed_dev, self._report])
+        return info
+
+    def _launch_graph(self) -> None:
+        if self._graph is None or self._graph_generation != self.ppe.generation:
+            with wp.ScopedCapture(device=self.device, force_module_load=False) as capture:
+                info = self._enqueue_step()
+            assert info is None, "the captured step must keep the PPE result on the device"
+            self._graph, self._graph_generation = capture.graph, self.ppe.generation
+        wp.capture_launch(self._graph)
+
+    def _undo_step(self, longest: int) -> None:
+        """Back to the start of the step, with room for PPE rows of ``longest`` entries."""
+        st, nf = self.state, self.model.n_fluid
+        wp.copy(st.positions, self._backup_x, count=nf)
+        wp.copy(st.velocities, self._backup_v, count=nf)
+        wp.copy(st.pressure, self._backup_p)
+        self._upload_last_speed()
+        self.ppe.grow(longest)
+
+    def step(self) -> StepInfo:
+        t0 = _time.perf_counter()
+        m, st, num = self.model, self.state, self.scene.numerics
+        for _ in range(4):
+            if self.use_graph and self._timers is None:
+                self._launch_graph()
+                info = None
+            else:
+                info = self._enqueue_step()
+            with self._stage("diagnostics + read-back"):
+                report = self._report.numpy()
+            longest = int(report[_mps.REPORT_OVERFLOW])
+            if longest <= self.ppe.row_capacity:
+                break
+            self._undo_step(longest)
+        else:
+            raise RuntimeError(f"PPE row capacity could not be grown to {longest}")
+        if info is None:
+            info = solve_info_from_device(report[_mps.REPORT_ITERATIONS],
+                                          report[_mps.REPORT_RNORM2], report[_mps.REPORT_ATOL2],
+                                          num.ppe_tolerance)
+        speed = math.sqrt(max(float(report[_mps.REPORT_SPEED2]), 0.0))
+        counts = [int(report[_mps.REPORT_NONFINITE]), int(report[_mps.REPORT_ESCAPED])]
+        dt = float(report[_mps.REPORT_DT])
         st.time += dt
         st.step += 1
         st.dt = dt
         courant = dt * speed / m.l0
         self._last_speed = speed
+        if self._timers is not None:
+            self._timers.steps += 1
         self._check(counts, speed, courant, info)
 
         wall = _time.perf_counter() - t0
-        surface = int(np.count_nonzero(st.free_surface.numpy()))
+        surface = int(report[_mps.REPORT_FREE_SURFACE])
         self._account(dt, courant, info, wall)
         return StepInfo(st.step, st.time, dt, courant, speed, info, surface, wall)
 
@@ -336,6 +546,7 @@ class Simulation:
             wp.copy(self._v_coll, st.velocities)
         st.time, st.step, st.dt = float(time), int(step), float(dt)
         self._last_speed = float(controller["last_speed"])
+        self._upload_last_speed()
         self._update_number_density(st.positions)
 
     # ------------------------------------------------------------------ views

@@ -10,18 +10,28 @@ gamma rho / dt^2 (n*_i - n0) / n0 - rho / dt <div u*>_i (gamma = ``numerics.sour
 
 is symmetric positive definite: the negated MPS Laplacian with Dirichlet rows (p = 0) for
 free-surface particles. It is stored as a *padded* CSR matrix (``warp.sparse.bsr_zeros`` with a
-uniform ``row_capacity``): row i owns slots ``[i K, i K + row_counts[i])``, so the assembly kernel
-writes its rows in place, with no sort, no prefix sum and no host round trip except the one read of
-the largest row count that guards the capacity.
+uniform ``row_capacity``): row i owns slots ``[i K, i K + row_counts[i])``, diagonal first, so the
+assembly kernel writes its rows in place on the device: the rows are already grouped, so there
+is no sort, no prefix sum and no host round trip. The stepper's assembly (``assemble_into``)
+also writes the Jacobi preconditioner ``1 / A_ii`` and reports a row longer than the capacity
+through a device counter that the step's single read-back checks (the step is then redone with a
+larger capacity, see stepper.py); ``assemble`` is the stand-alone, synchronous form.
 
 Solvers (``numerics.ppe_solver``):
 
-- ``warp``: ``warp.optim.linear.cg`` with a Jacobi (diagonal) preconditioner, on the matrix's device;
+- ``warp``: ``warp.optim.linear.cg`` with the Jacobi (diagonal) preconditioner, on the matrix's
+  device. The solver object (``cg(..., run=False)``) and all its temporaries are allocated once.
+  On CUDA with conditional graph nodes (driver and toolkit >= 12.4) the convergence test runs on
+  the device after every iteration (``check_every=0``, a ``capture_while`` loop), so a solve has
+  no host round trip at all and can sit inside the captured step; the iteration count and the
+  residual stay on the device until the step's read-back. Elsewhere (CPU) the host checks the
+  residual every ``CHECK_EVERY`` iterations.
 - ``scipy``: ``scipy.sparse.linalg.cg`` with the same preconditioner on the same arrays copied to
   the host as CSR. Warp's CG on the CPU device runs single-threaded tile reductions and is far
   slower (see ``tools/bench_ppe.py``), so ``auto`` picks ``warp`` on CUDA and ``scipy`` on the CPU.
 
-Both warm-start from the previous pressure and stop at ||b - A p|| <= tol ||b||.
+Both warm-start from the values in ``p`` (the previous step's pressure) and stop at
+||b - A p|| <= tol ||b|| (warp: the recursively updated residual; scipy: checked again at the end).
 """
 
 from __future__ import annotations
@@ -33,6 +43,7 @@ import warp as wp
 import warp.sparse as wps
 
 SOLVERS = ("warp", "scipy")
+CHECK_EVERY = 10  # host-side residual checks of Warp's CG where the device cannot loop itself
 
 
 def resolve_solver(name: str, device) -> str:
@@ -43,6 +54,11 @@ def resolve_solver(name: str, device) -> str:
     return name
 
 
+def device_loop_supported(device) -> bool:
+    """True where Warp's CG can test convergence on the device (conditional CUDA graph nodes)."""
+    return wp.get_device(device).is_cuda and wp.is_conditional_graph_supported()
+
+
 @dataclass
 class SolveInfo:
     iterations: int
@@ -50,26 +66,68 @@ class SolveInfo:
     converged: bool
 
 
-class PressureSystem:
-    """A padded-CSR PPE matrix and right-hand side, re-assembled every step."""
+def solve_info_from_device(iterations: float, rnorm2: float, atol2: float, tol: float) -> SolveInfo:
+    """SolveInfo from the device-side CG's iteration count, ||r||^2 and (tol ||b||)^2."""
+    if atol2 <= 0.0 or tol <= 0.0:
+        return SolveInfo(int(iterations), 0.0, True)
+    bnorm = float(np.sqrt(atol2)) / tol
+    residual = float(np.sqrt(max(rnorm2, 0.0))) / bnorm
+    return SolveInfo(int(iterations), residual, bool(rnorm2 <= atol2))
 
-    def __init__(self, n_rows: int, row_capacity: int, scalar, device):
+
+class PressureSystem:
+    """A padded-CSR PPE matrix and right-hand side, re-assembled every step.
+
+    ``spmv_tile``: lanes per row of the CUDA sparse matrix-vector product (``warp.sparse.bsr_mv``'s
+    ``tile_size``; 0 = Warp's heuristic, < 0 = one thread per row).
+    """
+
+    def __init__(self, n_rows: int, row_capacity: int, scalar, device, spmv_tile: int = 0):
         self.n_rows = int(n_rows)
         self.scalar = scalar
         self.device = wp.get_device(device)
+        self.spmv_tile = int(spmv_tile)
         self.rhs = wp.zeros(self.n_rows, dtype=scalar, device=self.device)
+        self.inv_diag = wp.ones(self.n_rows, dtype=scalar, device=self.device)
         self.max_row_count = wp.zeros(1, dtype=int, device=self.device)
+        self.overflow = wp.zeros(1, dtype=int, device=self.device)
+        self._cg = None  # warp.optim.linear.CG functor, built on first use
+        self._cg_key = None
+        self._solve_graph = None  # captured device-side solve (CUDA), replayed every step
+        self._device_result = None  # (iterations, ||r||^2, (tol ||b||)^2) device arrays
+        self.generation = 0  # bumped whenever the matrix arrays are re-allocated
         self._allocate(row_capacity)
 
     def _allocate(self, row_capacity: int) -> None:
         self.row_capacity = int(row_capacity)
         self.matrix = wps.bsr_zeros(self.n_rows, self.n_rows, self.scalar, device=self.device,
                                     row_capacity=self.row_capacity)
+        self.generation += 1
+        self._solve_graph = None  # references the old arrays
+
+    def grow(self, longest: int) -> None:
+        """Re-allocate for rows of up to ``longest`` entries (with 25 % headroom)."""
+        self._allocate(int(longest * 1.25) + 1)
+
+    @property
+    def nbytes(self) -> int:
+        """Device bytes of the matrix, right-hand side and preconditioner."""
+        m = self.matrix
+        arrays = (m.values, m.columns, m.offsets, m.row_counts, self.rhs, self.inv_diag)
+        return int(sum(a.capacity for a in arrays if a is not None))
+
+    # ------------------------------------------------------------------ assembly
+    def _assembly_args(self, s, re, lap_coef, n0, compressibility, density_weight,
+                       divergence_weight, re_div, div_coef):
+        return [s(re), s(lap_coef), s(n0)], [s(compressibility), s(density_weight),
+                                             s(divergence_weight), s(re_div), s(div_coef),
+                                             self.row_capacity]
 
     def assemble(self, kernels, grid_id, x, v, n, free_surface, rho, *, n0, lap_coef, re, dt,
                  compressibility, density_weight=1.0, divergence_weight=0.0, re_div=0.0,
                  div_coef=0.0) -> int:
-        """Fill A and b from the particles' predicted state. Grows the row capacity if needed.
+        """Fill A and b from the particles' predicted state (thread i = row i), synchronously.
+        Grows the row capacity if needed.
 
         Returns the largest row length (entries incl. the diagonal) of this step's matrix.
         """
@@ -85,9 +143,27 @@ class PressureSystem:
                                self.rhs, self.max_row_count])
             longest = int(self.max_row_count.numpy()[0])
             if longest <= self.row_capacity:
+                wp.launch(kernels.inverse_diagonal, dim=self.n_rows, device=self.device,
+                          inputs=[self.row_capacity, self.matrix.values], outputs=[self.inv_diag])
                 return longest
-            self._allocate(int(longest * 1.25) + 1)
+            self.grow(longest)
         raise RuntimeError(f"PPE row capacity could not be grown to {longest}")
+
+    def assemble_into(self, kernels, grid, n_points, x, v, n, free_surface, rho, params, *, n0,
+                      lap_coef, re, compressibility, density_weight=1.0, divergence_weight=0.0,
+                      re_div=0.0, div_coef=0.0) -> None:
+        """The stepper's assembly: cell-ordered threads over the grid's ``n_points`` points, 1/dt^2
+        from the device array ``params``, no host read. A row longer than the capacity is
+        truncated and its length lands in ``self.overflow`` (zeroed here): the caller must check
+        it before trusting the solution and then call :meth:`grow` and assemble again."""
+        s = self.scalar
+        self.overflow.zero_()
+        wp.launch(kernels.assemble_ppe_cells, dim=n_points, device=self.device,
+                  inputs=[grid, x, v, n, free_surface, rho, self.n_rows, s(re), s(lap_coef), s(n0),
+                          params, s(compressibility), s(density_weight), s(divergence_weight),
+                          s(re_div), s(div_coef), self.row_capacity],
+                  outputs=[self.matrix.columns, self.matrix.values, self.matrix.row_counts,
+                           self.rhs, self.inv_diag, self.overflow])
 
     # ------------------------------------------------------------------ host views
     def to_scipy(self):
@@ -105,9 +181,70 @@ class PressureSystem:
                           shape=(self.n_rows, self.n_rows))
         return a, self.rhs.numpy().astype(np.float64)
 
+    def stored_entries(self) -> int:
+        """Entries in use (sum of the row counts; a host read, for benchmarks)."""
+        return int(self.matrix.row_counts.numpy()[: self.n_rows].sum())
+
+    # ------------------------------------------------------------------ Warp CG
+    def _matvec(self, x, y, z, alpha, beta):
+        """z = alpha A x + beta y with the current matrix (re-read at each call)."""
+        if beta != 0.0 and z.ptr != y.ptr:
+            wp.copy(src=y, dest=z)
+        tile = self.spmv_tile if self.device.is_cuda else -1
+        wps.bsr_mv(self.matrix, x, z, alpha, beta, tile_size=tile)
+
+    def warp_solver(self, p: wp.array, tol: float, maxiter: int):
+        """The reusable ``warp.optim.linear.CG`` functor for this system (built once)."""
+        from warp.optim.linear import LinearOperator, aslinearoperator, cg
+
+        device_loop = device_loop_supported(self.device)
+        key = (float(tol), int(maxiter), device_loop)
+        if self._cg is None or self._cg_key != key:
+            a = LinearOperator((self.n_rows, self.n_rows), self.scalar, self.device, self._matvec)
+            self._cg = cg(a, self.rhs, p, tol=tol, atol=0.0, maxiter=maxiter,
+                          M=aslinearoperator(self.inv_diag),
+                          check_every=0 if device_loop else CHECK_EVERY, use_cuda_graph=True,
+                          run=False)
+            self._cg_key = key
+            self._solve_graph = None
+        return self._cg
+
+    def enqueue_solve(self, p: wp.array, tol: float, maxiter: int):
+        """Launch the Warp CG solve of A p = b without waiting for it.
+
+        Returns ``None`` when the result stays on the device (``device_result`` holds the
+        iteration count, ||r||^2 and (tol ||b||)^2 arrays, read with the step's report), or a
+        :class:`SolveInfo` where the host had to drive the iterations.
+        """
+        solver = self.warp_solver(p, tol, maxiter)
+        if not device_loop_supported(self.device):
+            iters, residual, atol = solver(x=p)
+            return self._host_info(iters, residual, atol, tol)
+        if self.device.is_capturing:  # inside the stepper's whole-step graph
+            self._device_result = solver(x=p)
+            return None
+        if self._solve_graph is None or self._solve_graph[0] is not p:
+            with wp.ScopedCapture(device=self.device) as capture:
+                self._device_result = solver(x=p)
+            self._solve_graph = (p, capture.graph)
+        wp.capture_launch(self._solve_graph[1])
+        return None
+
+    @property
+    def device_result(self):
+        return self._device_result
+
+    @staticmethod
+    def _host_info(iters, residual, atol, tol) -> SolveInfo:
+        iters, residual, atol = int(iters), float(residual), float(atol)
+        bnorm = atol / tol if tol > 0 else 0.0
+        if bnorm == 0.0:
+            return SolveInfo(iters, 0.0, True)
+        return SolveInfo(iters, residual / bnorm, residual <= atol * (1 + 1e-6))
+
     # ------------------------------------------------------------------ solve
     def solve(self, p: wp.array, solver: str, tol: float, maxiter: int) -> SolveInfo:
-        """Solve A p = b in place, warm-started from the values in ``p``."""
+        """Solve A p = b in place, warm-started from the values in ``p``; waits for the result."""
         if solver == "warp":
             return self._solve_warp(p, tol, maxiter)
         if solver == "scipy":
@@ -115,16 +252,12 @@ class PressureSystem:
         raise ValueError(f"unknown PPE solver {solver!r}")
 
     def _solve_warp(self, p, tol, maxiter) -> SolveInfo:
-        from warp.optim.linear import cg, preconditioner
-
-        m = preconditioner(self.matrix, "diag")
-        iters, residual, atol = cg(self.matrix, self.rhs, p, tol=tol, atol=0.0, maxiter=maxiter,
-                                   M=m, check_every=10, use_cuda_graph=True)
-        iters, residual, atol = int(iters), float(residual), float(atol)
-        bnorm = atol / tol if tol > 0 else 0.0
-        if bnorm == 0.0:
-            return SolveInfo(iters, 0.0, True)
-        return SolveInfo(iters, residual / bnorm, residual <= atol * (1 + 1e-6))
+        info = self.enqueue_solve(p, tol, maxiter)
+        if info is not None:
+            return info
+        iters, rnorm2, atol2 = self._device_result
+        return solve_info_from_device(float(iters.numpy()[0]), float(rnorm2.numpy()[0]),
+                                      float(atol2.numpy()[0]), tol)
 
     def _solve_scipy(self, p, tol, maxiter) -> SolveInfo:
         import scipy.sparse as sp
