@@ -29,6 +29,7 @@ from mpmps_warp import cli  # noqa: E402
 from mpmps_warp import io as outputs  # noqa: E402
 from mpmps_warp.errors import ScenarioError, SimulationError  # noqa: E402
 from mpmps_warp.io import checkpoint, hdf5, rrd  # noqa: E402
+from mpmps_warp.io.rerun_recorder import colormap_rgba, scales  # noqa: E402
 from mpmps_warp.scenario import load_scene  # noqa: E402
 from mpmps_warp.stepper import Simulation  # noqa: E402
 
@@ -109,6 +110,12 @@ def test_recordings_read_back_equal_the_in_memory_state(tmp_path):
         data = rrd.read_step(rrd_path, step, store=store)
         classes = data["/world/liquid"]["Points3D:class_ids"]
         np.testing.assert_array_equal(classes % 2, state["free_surface"][:nf])
+        lo, hi, _ = scales(sim)["pressure"]
+        npres = sim.model.n_pressure
+        np.testing.assert_array_equal(data["/fields/pressure"]["Points3D:colors"],
+                                      colormap_rgba(state["pressure"][:npres], lo, hi))
+        np.testing.assert_array_equal(data["/fields/pressure"]["Points3D:positions"],
+                                      state["positions"][:npres].astype(np.float32))
     np.testing.assert_array_equal(
         rrd.read_step(rrd_path, 12, store=store)["/world/solid"]["Points3D:positions"],
         final["positions"][nf:].astype(np.float32))
@@ -312,6 +319,33 @@ def test_killed_run_leaves_readable_files(tmp_path):
     np.testing.assert_array_equal(
         rrd.fluid_positions(rrd_path, common),
         hdf5.read_snapshot(h5_path, common)["positions"][: sim.model.n_fluid].astype(np.float32))
+
+
+def test_ctrl_c_closes_the_recording(tmp_path):
+    rrd_path, ckpt = tmp_path / "out.rrd", tmp_path / "ckpt.h5"
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    cmd = [sys.executable, "-m", "mpmps_warp", SCENARIO, "--dim", "2", "--quiet",
+           "--rrd", str(rrd_path), "--checkpoint-every", "5", "--checkpoint", str(ckpt)]
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    try:
+        deadline = time.time() + 60
+        while not ckpt.exists() and time.time() < deadline:
+            assert proc.poll() is None, proc.stderr.read().decode()
+            time.sleep(0.05)
+        proc.send_signal(signal.SIGINT)
+        err = proc.communicate(timeout=60)[1].decode()
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 130, err
+    assert "interrupted" in err and f"--restart {ckpt}" in err
+    info = rrd.summary(rrd_path)
+    assert info["footer"]  # closed properly, not just readable
+    last = info["entities"]["/world/liquid"]["steps"][1]
+    log = rrd.read_step(rrd_path, info["step_range"][1])["/log"]["TextLog:text"]
+    assert any("interrupted" in t for t in log)
+    assert checkpoint.read_checkpoint(ckpt)["attrs"]["step"] <= last + 1
 
 
 def test_checkpoint_write_is_atomic(tmp_path, monkeypatch):

@@ -71,13 +71,34 @@ SERIES = {  # name -> (label, unit)
 }
 
 
-def colormap(values: np.ndarray, vmin: float, vmax: float) -> np.ndarray:
-    """RGB uint8 (n, 3) of ``values`` on viridis between vmin and vmax (clipped)."""
-    t = np.clip((np.asarray(values, dtype=np.float64) - vmin) / max(vmax - vmin, 1e-300), 0, 1)
-    t = np.nan_to_num(t, nan=0.0) * (len(_VIRIDIS) - 1)
+def _lut(n: int = 256) -> np.ndarray:
+    t = np.linspace(0.0, 1.0, n) * (len(_VIRIDIS) - 1)
     i = np.minimum(t.astype(int), len(_VIRIDIS) - 2)
     f = (t - i)[:, None]
     return ((1 - f) * _VIRIDIS[i] + f * _VIRIDIS[i + 1]).round().astype(np.uint8)
+
+
+_LUT = _lut()
+# the same table packed as 0xRRGGBBAA, the layout of Rerun's Color component
+_LUT_RGBA = ((_LUT[:, 0].astype(np.uint32) << 24) | (_LUT[:, 1].astype(np.uint32) << 16)
+             | (_LUT[:, 2].astype(np.uint32) << 8) | np.uint32(255))
+
+
+def _lut_index(values, vmin: float, vmax: float) -> np.ndarray:
+    scale = (len(_LUT) - 1) / max(vmax - vmin, 1e-300)
+    t = (np.asarray(values, dtype=np.float64) - vmin) * scale
+    t = np.where(np.isfinite(t), t, 0.0)
+    return np.clip(t, 0, len(_LUT) - 1).astype(np.intp)
+
+
+def colormap(values: np.ndarray, vmin: float, vmax: float) -> np.ndarray:
+    """RGB uint8 (n, 3) of ``values`` on viridis between vmin and vmax (clipped, NaN -> vmin)."""
+    return _LUT[_lut_index(values, vmin, vmax)]
+
+
+def colormap_rgba(values: np.ndarray, vmin: float, vmax: float) -> np.ndarray:
+    """As :func:`colormap`, packed 0xRRGGBBAA uint32 (what Rerun stores; no conversion)."""
+    return _LUT_RGBA[_lut_index(values, vmin, vmax)]
 
 
 def _shade(rgb, k: int):
@@ -254,10 +275,10 @@ class RerunRecorder:
                     rr.AnyValues(pressure=p[:nf][idx], speed=speed[idx]))
         if "pressure" in self.fields:
             lo, hi, _ = self._scales["pressure"]
-            rec.log("fields/pressure", rr.Points3D(x32, colors=colormap(p[:npres], lo, hi)))
+            rec.log("fields/pressure", rr.Points3D(x32, colors=colormap_rgba(p[:npres], lo, hi)))
         if "speed" in self.fields:
             lo, hi, _ = self._scales["speed"]
-            rec.log("fields/speed", rr.Points3D(x32[:nf], colors=colormap(speed, lo, hi)))
+            rec.log("fields/speed", rr.Points3D(x32[:nf], colors=colormap_rgba(speed, lo, hi)))
 
         values = {
             "kinetic_energy": float(0.5 * np.dot(self._mass, speed * speed)),

@@ -1,0 +1,120 @@
+"""Cost of recording: wall-time overhead and bytes per particle-step, 2D dam break (CPU).
+
+    python tools/bench_recording.py                 # 300 steps, 3 repeats, markdown table
+    python tools/bench_recording.py --steps 600 --repeats 5 --device cpu
+
+Each configuration runs the same steps from a fresh Simulation; the time is that of
+``Simulation.run`` (steps plus observers), the setup (building the simulation, opening the files,
+importing rerun / h5py) is left out and shown apart. Configurations are interleaved and the
+median of the repeats is reported, so a busy machine biases all of them alike. Bytes per
+particle-step = file size / (fluid particles x steps simulated).
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+CONFIGS = [  # label, CLI options (paths relative to the temp folder)
+    ("no recording", []),
+    ("--rrd, every step", ["--rrd", "{d}/out.rrd"]),
+    ("--rrd --log-every 10", ["--rrd", "{d}/out.rrd", "--log-every", "10"]),
+    ("--rrd --rrd-fields none", ["--rrd", "{d}/out.rrd", "--rrd-fields", "none"]),
+    ("--h5 --h5-every 10", ["--h5", "{d}/out.h5", "--h5-every", "10"]),
+    ("--h5 --h5-every 1", ["--h5", "{d}/out.h5", "--h5-every", "1"]),
+    ("--checkpoint-every 100", ["--checkpoint-every", "100", "--checkpoint", "{d}/ckpt.h5"]),
+]
+
+
+def cpu_name() -> str:
+    try:
+        out = subprocess.run(["lscpu"], capture_output=True, text=True, check=True).stdout
+        for line in out.splitlines():
+            if line.startswith("Model name"):
+                return line.split(":", 1)[1].strip()
+    except (OSError, subprocess.CalledProcessError):
+        pass
+    return platform.processor() or platform.machine()
+
+
+def run_once(scenario, dim, device, steps, options, folder):
+    import warp as wp
+
+    from mpmps_warp import cli
+    from mpmps_warp import io as outputs
+    from mpmps_warp.scenario import load_scene
+    from mpmps_warp.stepper import Simulation
+
+    wp.config.log_level = wp.LOG_ERROR
+    opts = [o.format(d=folder) for o in options]
+    args = cli.build_parser().parse_args([scenario, *opts])
+    t0 = time.perf_counter()
+    sim = Simulation(load_scene(scenario, dim=dim), device)
+    outputs.check_outputs(args)
+    observers = outputs.observers_from_args(args, sim)
+    setup = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    sim.run(observers=observers, max_steps=steps)
+    wall = time.perf_counter() - t0
+    files = [Path(o) for o in opts if o.startswith(folder)]
+    size = sum(f.stat().st_size for f in files if f.exists())
+    if any(f.suffix == ".h5" and "ckpt" not in f.name for f in files):
+        size += sum(f.stat().st_size for f in Path(folder).glob("*.xdmf"))
+    for f in Path(folder).iterdir():
+        f.unlink()
+    return wall, setup, size, sim.model.n_fluid, sim.stats.steps, str(sim.device)
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--scenario", default=str(ROOT / "scenarios" / "dambreak.py"))
+    p.add_argument("--dim", type=int, default=2)
+    p.add_argument("--device", default="cpu")
+    p.add_argument("--steps", type=int, default=300)
+    p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--only", default=None, help="comma list of configuration numbers (0-based)")
+    args = p.parse_args(argv)
+    configs = CONFIGS if args.only is None else [CONFIGS[int(i)] for i in args.only.split(",")]
+    if configs[0][0] != "no recording":
+        configs = [CONFIGS[0]] + configs
+
+    results = {label: [] for label, _ in configs}
+    with tempfile.TemporaryDirectory(prefix="bench_recording_") as folder:
+        run_once(args.scenario, args.dim, args.device, 5, [], folder)  # warm-up (kernel cache)
+        for rep in range(args.repeats):
+            for label, options in configs:
+                results[label].append(run_once(args.scenario, args.dim, args.device, args.steps,
+                                               options, folder))
+                print(f"  repeat {rep + 1}/{args.repeats}: {label:<26} "
+                      f"{results[label][-1][0]:.3f} s", file=sys.stderr)
+    base = statistics.median(r[0] for r in results["no recording"])
+    _, _, _, nf, steps, device = results["no recording"][0]
+    print(f"\n{args.steps} steps of {Path(args.scenario).name} --dim {args.dim}, {nf} fluid "
+          f"particles, device {device} ({cpu_name()}), median of {args.repeats}\n")
+    print("| output | run time (s) | overhead | file size | bytes / particle-step | setup (s) |")
+    print("|---|---:|---:|---:|---:|---:|")
+    for label, _ in configs:
+        rs = results[label]
+        wall = statistics.median(r[0] for r in rs)
+        setup = statistics.median(r[1] for r in rs)
+        size = rs[-1][2]
+        over = "-" if label == "no recording" else f"{100 * (wall - base) / base:+.1f} %"
+        per = "-" if not size else f"{size / (nf * rs[-1][4]):.1f}"
+        size_s = "-" if not size else f"{size / 1e6:.2f} MB"
+        print(f"| {label} | {wall:.3f} | {over} | {size_s} | {per} | {setup:.2f} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
