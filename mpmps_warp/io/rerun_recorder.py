@@ -320,6 +320,7 @@ class RerunRecorder:
         self._series_sent = time.perf_counter()
 
     def on_step(self, sim, info) -> None:
+        self._last_info = info
         if info.step % self.every == 0:
             self._log_state(sim, info)
 
@@ -331,7 +332,9 @@ class RerunRecorder:
             st = sim.state
             if error is None or isinstance(error, SimulationError):
                 if self.last_step != st.step:
-                    self._log_state(sim, None)
+                    info = getattr(self, "_last_info", None)
+                    self._log_state(sim, info if info is not None and info.step == st.step
+                                    else None)
             rec.set_time("step", sequence=int(st.step))
             rec.set_time("sim_time", duration=float(st.time))
             if error is None:
