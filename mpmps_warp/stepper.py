@@ -387,6 +387,9 @@ class Simulation:
 
     def _launch_graph(self) -> None:
         if self._graph is None or self._graph_generation != self.ppe.generation:
+            num = self.scene.numerics
+            # the solver's buffers must exist before the capture (no allocation inside it)
+            self.ppe.warp_solver(self.state.pressure, num.ppe_tolerance, num.ppe_max_iterations)
             with wp.ScopedCapture(device=self.device, force_module_load=False) as capture:
                 info = self._enqueue_step()
             assert info is None, "the captured step must keep the PPE result on the device"

@@ -1,0 +1,226 @@
+"""The code paths the CUDA step uses, exercised on the CPU (and on CUDA where there is one).
+
+- the cell-ordered ``*_cells`` kernels give bitwise the plain kernels' numbers;
+- the device-side time-step controller agrees bitwise with the host's ``choose_dt``;
+- a PPE row overflow is caught by the step's read-back and the step is redone, bitwise;
+- the stage timers change nothing but the clock;
+- the Warp CG wrapper (reused functor, Jacobi from the assembly) agrees with scipy;
+- float32 and float64 runs of the 2D dam break agree;
+- CUDA only: the captured whole-step graph gives the launch-by-launch result.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import warp as wp
+
+from mpmps_warp.stepper import Simulation
+
+from helpers import ROOT, scenario
+
+DEVICES = ["cpu"] + (["cuda:0"] if wp.is_cuda_available() else [])
+CUDA = pytest.mark.skipif(not wp.is_cuda_available(), reason="needs a CUDA device")
+
+
+def small_dambreak(dim=2, l0=None, **numerics):
+    sc = scenario("dambreak", dim=dim)
+    if l0 is not None:
+        sc.numerics.l0 = l0
+    for k, v in numerics.items():
+        setattr(sc.numerics, k, v)
+    return sc
+
+
+def run(sim, steps):
+    infos = [sim.step() for _ in range(steps)]
+    return sim.state.numpy(), infos
+
+
+@pytest.mark.parametrize("device", DEVICES)
+def test_cell_ordered_kernels_match_plain_kernels(device):
+    # Given a 3D dam break a few steps in (so particles are off the lattice)
+    sim = Simulation(small_dambreak(dim=3, l0=0.025), device)
+    run(sim, 3)
+    m, k, s, st = sim.model, sim.kernels, sim.scalar, sim.state
+    x = st.positions
+    sim._build_grid(x)
+    # number density: plain (thread i = particle i) vs cell-ordered threads over all grid points
+    n_a = wp.zeros(m.n_pressure, dtype=s, device=device)
+    f_a = wp.zeros(m.n_pressure, dtype=wp.int32, device=device)
+    wp.launch(k.number_density, dim=m.n_pressure, device=device,
+              inputs=[sim.grid.id, x, s(m.re_number_density), s(m.beta * m.n0)],
+              outputs=[n_a, f_a])
+    n_b = wp.zeros_like(n_a)
+    f_b = wp.zeros_like(f_a)
+    count = wp.zeros(1, dtype=int, device=device)
+    wp.launch(k.number_density_cells, dim=m.n_total, device=device,
+              inputs=[sim.grid.id, m.n_pressure, x, s(m.re_number_density), s(m.beta * m.n0)],
+              outputs=[n_b, f_b, count])
+    np.testing.assert_array_equal(n_a.numpy(), n_b.numpy())
+    np.testing.assert_array_equal(f_a.numpy(), f_b.numpy())
+    assert count.numpy()[0] == f_a.numpy().sum() > 0
+    # PPE assembly: the synchronous plain form vs the stepper's form (dt from the device)
+    dt = sim.choose_dt()
+    ppe = sim.ppe
+    kw = dict(n0=m.n0, lap_coef=m.laplacian_coefficient, re=m.re_laplacian,
+              compressibility=sim.scene.numerics.compressibility, density_weight=0.01,
+              divergence_weight=1.0, re_div=m.re_gradient, div_coef=m.gradient_coefficient)
+    longest = ppe.assemble(k, sim.grid.id, x, st.velocities, n_a, f_a, sim._rho_ppe, dt=dt, **kw)
+    assert 1 < longest <= ppe.row_capacity
+    a1, b1 = ppe.to_scipy()
+    d1 = ppe.inv_diag.numpy().copy()
+    params = wp.array([dt, 1.0 / (dt * dt)], dtype=wp.float64, device=device)
+    ppe.inv_diag.zero_()
+    ppe.assemble_into(k, sim.grid.id, m.n_total, x, st.velocities, n_a, f_a, sim._rho_ppe,
+                      params, **kw)
+    a2, b2 = ppe.to_scipy()
+    assert ppe.overflow.numpy()[0] == 0
+    assert (a1 != a2).nnz == 0
+    np.testing.assert_array_equal(b1, b2)
+    np.testing.assert_array_equal(d1, ppe.inv_diag.numpy())
+    np.testing.assert_array_equal(d1, (1.0 / a1.diagonal()).astype(d1.dtype))
+
+
+@pytest.mark.parametrize("device", DEVICES)
+def test_device_time_step_matches_host(device):
+    # Given a Courant-limited 2D dam break, each step's dt (from the device's controller) is
+    # bitwise what the host's choose_dt() gives from the previous step's read-back
+    sim = Simulation(small_dambreak(dim=2, l0=0.02, courant=0.05, dt_max=2e-3), device)
+    for _ in range(30):
+        expected = sim.choose_dt()
+        info = sim.step()
+        assert info.dt == expected
+    assert sim.stats.dt_min < sim.stats.dt_max  # the Courant limit did act
+
+
+def test_fixed_dt_goes_through_the_controller():
+    sim = Simulation(small_dambreak(dim=2, l0=0.02, dt=2e-4), "cpu")
+    assert [sim.step().dt for _ in range(3)] == [2e-4] * 3
+
+
+def test_overflowing_ppe_rows_redo_the_step_bitwise():
+    # Given two identical runs, one of them starting with a PPE row capacity far too small,
+    sc = small_dambreak(dim=2, l0=0.02)
+    ref = Simulation(sc, "cpu")
+    tight = Simulation(small_dambreak(dim=2, l0=0.02), "cpu")
+    tight.ppe._allocate(4)
+    # when both run, the tight one notices the overflow in the step's read-back, grows the
+    # capacity and redoes the step from its start state: the results are bitwise the same
+    a, ia = run(ref, 6)
+    b, ib = run(tight, 6)
+    assert tight.ppe.row_capacity > 4
+    for k in ("positions", "velocities", "pressure", "number_density", "free_surface"):
+        np.testing.assert_array_equal(a[k], b[k])
+    assert [i.dt for i in ia] == [i.dt for i in ib]
+    assert [i.ppe.iterations for i in ia] == [i.ppe.iterations for i in ib]
+
+
+@pytest.mark.parametrize("device", DEVICES)
+def test_stage_timers_change_nothing_but_the_clock(device):
+    plain = Simulation(small_dambreak(dim=2, l0=0.02), device)
+    timed = Simulation(small_dambreak(dim=2, l0=0.02), device, timers=True)
+    a, _ = run(plain, 5)
+    b, _ = run(timed, 5)
+    for k in ("positions", "velocities", "pressure"):
+        np.testing.assert_array_equal(a[k], b[k])
+    per_step = timed.timers.per_step()
+    assert timed.timers.steps == 5
+    for name in ("neighbour grid", "explicit forces", "collision", "number density",
+                 "PPE assembly", "PPE solve", "correction", "diagnostics + read-back"):
+        assert per_step[name] >= 0.0
+    assert plain.timers is None
+    timed.set_timers(False)
+    assert timed.timers is None
+    timed.step()
+
+
+@pytest.mark.parametrize("device", DEVICES)
+def test_warp_cg_wrapper_agrees_with_scipy(device):
+    # Given the same 2D dam break solved with Warp's CG (on the CPU: host residual checks; on
+    # CUDA: the device-side loop) and with scipy's CG, both float64
+    kw = dict(l0=0.02, precision="float64", ppe_tolerance=1e-10)
+    w = Simulation(small_dambreak(dim=2, ppe_solver="warp", **kw), device)
+    s = Simulation(small_dambreak(dim=2, ppe_solver="scipy", **kw), "cpu")
+    a, iw = run(w, 5)
+    b, is_ = run(s, 5)
+    # the solver functor is built once and reused
+    functor = w.ppe._cg
+    w.step()
+    assert w.ppe._cg is functor
+    assert all(i.ppe.converged and 0 < i.ppe.iterations for i in iw)
+    assert all(i.ppe.residual <= 1.01e-10 for i in iw)
+    # pressure agrees to the solver tolerance, positions far below a particle spacing
+    scale = np.abs(b["pressure"]).max()
+    assert np.abs(a["pressure"] - b["pressure"]).max() <= 1e-6 * scale
+    assert np.abs(a["positions"] - b["positions"]).max() <= 1e-9
+    # the wrapper's stand-alone solve on a fresh array: warm start from zero, same answer
+    p = wp.zeros(w.model.n_pressure, dtype=w.scalar, device=device)
+    info = w.ppe.solve(p, "warp", 1e-10, 5000)
+    assert info.converged
+    mat, rhs = w.ppe.to_scipy()
+    assert np.linalg.norm(rhs - mat @ p.numpy()) <= 1.01e-10 * np.linalg.norm(rhs)
+
+
+@pytest.mark.parametrize("device", DEVICES)
+def test_float32_and_float64_runs_agree(device):
+    # Given the 2D dam break (450 fluid particles) at a fixed dt, once in float64 (scipy's CG, the
+    # CPU default) and once in float32 with the GPU's solver (Warp's CG, float32 throughout),
+    steps = 30
+    kw = dict(dt=4e-4, ppe_tolerance=1e-6)
+    d = Simulation(small_dambreak(dim=2, precision="float64", ppe_solver="scipy", **kw), "cpu")
+    f = Simulation(small_dambreak(dim=2, precision="float32", ppe_solver="warp", **kw), device)
+    a, ia = run(d, steps)
+    b, ib = run(f, steps)
+    assert f.scalar is wp.float32 and d.scalar is wp.float64
+    nf = d.model.n_fluid
+    # then after 30 steps (t = 12 ms, the column has started to fall) the particles agree far
+    # below a particle spacing and the pressure field to 1e-4 of rho g H (measured on the CPU:
+    # 5e-5 l0, 6e-6 rho g H, 2e-5 of the largest speed)
+    dx = np.abs(a["positions"][:nf] - b["positions"][:nf]).max()
+    assert dx <= 1e-3 * d.model.l0
+    pscale = 1000.0 * 9.81 * 0.3
+    assert np.abs(a["pressure"] - b["pressure"]).max() <= 1e-4 * pscale
+    v = np.linalg.norm(a["velocities"][:nf], axis=1).max()
+    assert v > 0.1
+    assert np.abs(a["velocities"][:nf] - b["velocities"][:nf]).max() <= 1e-3 * v
+    assert (a["free_surface"] != b["free_surface"]).sum() <= 2
+    assert all(i.ppe.converged for i in ia + ib)
+
+
+@CUDA
+def test_cuda_graph_step_matches_launch_by_launch():
+    sc = dict(dim=3, l0=0.025)
+    graph = Simulation(small_dambreak(**sc), "cuda:0", graph=True)
+    eager = Simulation(small_dambreak(**sc), "cuda:0", graph=False)
+    assert graph.use_graph
+    a, ia = run(graph, 8)
+    b, ib = run(eager, 8)
+    assert graph._graph is not None
+    for k in ("positions", "velocities", "pressure", "free_surface"):
+        np.testing.assert_array_equal(a[k], b[k])
+    assert [i.ppe.iterations for i in ia] == [i.ppe.iterations for i in ib]
+    assert [i.dt for i in ia] == [i.dt for i in ib]
+
+
+def test_graph_needs_cuda_and_the_warp_solver():
+    with pytest.raises(ValueError, match="graph=True"):
+        Simulation(small_dambreak(dim=2, l0=0.02), "cpu", graph=True)
+
+
+def test_bench_tool_runs_on_the_cpu(tmp_path):
+    out = tmp_path / "bench.json"
+    proc = subprocess.run([sys.executable, str(ROOT / "tools" / "bench.py"), "--device", "cpu",
+                           "--dim", "2", "--particles", "200", "--steps", "2", "--warmup", "1",
+                           "--probe-every", "1", "--json", str(out)],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert "particle-steps/s" in proc.stdout
+    import json
+
+    r = json.loads(out.read_text())["results"][0]
+    assert r["fluid"] == 200 and r["steps"] == 2 and r["particle_steps_per_s"] > 0
+    assert {"neighbour grid", "PPE solve", "probes/recording"} <= set(r["stages_ms"])

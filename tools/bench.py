@@ -1,0 +1,387 @@
+"""Benchmark of the MPS step: throughput, milliseconds per stage, PPE iterations, memory.
+
+    python tools/bench.py --device cuda:0 --particles 1000000           # 3D dam break, ~1e6 fluid
+    python tools/bench.py --device cpu --dim 2 --particles 450          # the 2D dam break
+    python tools/bench.py --device cuda:0 --particles 1e4 1e5 1e6 4e6 --sph --json results/x.json
+
+The scene is ``scenarios/dambreak.py`` with l0 chosen so that the water column holds about the
+requested number of fluid particles (column, tank and their aspect unchanged: 0.15 x 0.15 x 0.3 m
+column in a 0.6 x 0.15 x 0.7 m tank; l0 = 0.15 m / k for an integer k). Walls and dummy layers add
+particles: the report gives fluid, pressure (fluid + wall) and total counts; "particle-steps/s"
+counts fluid particles (as the CLI does), "total particle-steps/s" all particles.
+
+Each size runs in its own process (clean peak-memory figures; one size that runs out of memory
+does not take the others with it), in three passes on one simulation:
+
+1. warm-up: ``--warmup`` steps (kernel compilation, graph capture, the PPE's warm start settles);
+2. throughput: ``--steps`` steps in the normal mode (CUDA graph where available, no extra device
+   synchronisation; each step's one read-back is part of the step), timed with the host clock;
+3. stage timing: ``--timed-steps`` more steps with ``Simulation(timers=True)``: every stage is
+   bracketed by ``wp.synchronize_device`` (launch by launch, no graph), and every
+   ``--probe-every`` steps the surge-front probe (``probes.front_position`` on a host copy of the
+   fluid positions) is timed as "probes/recording".
+
+The PPE figures: iterations per step (passes 2 and 3), stored matrix entries, the bytes one CG
+iteration must move at least (matrix values + column indices + row counts/offsets once, 19
+vector reads/writes of n_rows scalars: SpMV 2, p.Ap 2, x/r update 6, Jacobi 3, r.r/r.z 3, p update
+3), milliseconds per iteration (solve stage / (iterations + 1): the set-up costs about one
+iteration) and the resulting bandwidth, as a fraction of the device-to-device copy bandwidth
+measured in the same process (bytes read + written). Peak memory: CUDA memory-pool high-water
+mark (all arrays, grid, matrix, solver and graph allocations); CPU: growth of the process's peak
+resident set size.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import io
+import json
+import math
+import os
+import platform
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+STAGE_ORDER = ["dt control + backup", "neighbour grid", "explicit forces", "collision",
+               "number density", "PPE assembly", "PPE solve", "correction",
+               "diagnostics + read-back", "probes/recording"]
+
+
+def dambreak_scene(dim: int, particles: float, tol: float | None = None,
+                   precision: str | None = None, solver: str | None = None):
+    """The dam break with l0 = 0.15 m / k, k chosen so the column holds ~``particles``."""
+    import runpy
+
+    scene = runpy.run_path(str(ROOT / "scenarios" / "dambreak.py"))["scene"](dim)
+    if dim == 3:  # column 0.15 x 0.15 x 0.3: 2 k^3 particles
+        k = max(2, round((particles / 2.0) ** (1.0 / 3.0)))
+    else:  # 0.15 x 0.3: 2 k^2 particles
+        k = max(2, round(math.sqrt(particles / 2.0)))
+    scene.numerics.l0 = 0.15 / k
+    if tol is not None:
+        scene.numerics.ppe_tolerance = tol
+    if precision is not None:
+        scene.numerics.precision = precision
+    if solver is not None:
+        scene.numerics.ppe_solver = solver
+    return scene.validate()
+
+
+# ---------------------------------------------------------------------------------------------
+def copy_bandwidth(device, nbytes: int = 1 << 30, repeats: int = 20) -> float:
+    """Device-to-device copy bandwidth in bytes/s (read + write), median of ``repeats``."""
+    import numpy as np
+    import warp as wp
+
+    n = nbytes // 4
+    a = wp.zeros(n, dtype=wp.float32, device=device)
+    b = wp.zeros(n, dtype=wp.float32, device=device)
+    wp.copy(b, a)
+    times = []
+    for _ in range(repeats):
+        wp.synchronize_device(device)
+        t0 = time.perf_counter()
+        wp.copy(b, a)
+        wp.synchronize_device(device)
+        times.append(time.perf_counter() - t0)
+    del a, b
+    return 2.0 * n * 4 / float(np.median(times))
+
+
+def cg_bytes_per_iteration(n_rows: int, nnz: int, scalar_bytes: int) -> int:
+    """Fewest bytes one Jacobi-preconditioned CG iteration of Warp's CG moves (see module doc)."""
+    return nnz * (4 + scalar_bytes) + 8 * n_rows + 19 * n_rows * scalar_bytes
+
+
+def device_memory(device) -> dict:
+    import warp as wp
+
+    d = wp.get_device(device)
+    if d.is_cuda:
+        out = {"total": int(d.total_memory), "free": int(d.free_memory)}
+        if wp.is_mempool_enabled(d):
+            out["pool_high"] = int(wp.get_mempool_used_mem_high(d))
+            out["pool_current"] = int(wp.get_mempool_used_mem_current(d))
+        return out
+    return {"maxrss": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024}
+
+
+def bench_one(args) -> dict:
+    import numpy as np
+    import warp as wp
+
+    wp.config.quiet = True
+    wp.config.log_level = wp.LOG_ERROR
+    from mpmps_warp.probes import front_position
+    from mpmps_warp.stepper import Simulation
+
+    device = wp.get_device(args.device)
+    mem0 = device_memory(device)
+    scene = dambreak_scene(args.dim, args.particles[0], args.tol, args.precision, args.solver)
+    t0 = time.perf_counter()
+    graph = {"auto": None, "on": True, "off": False}[args.graph]
+    sim = Simulation(scene, device, graph=graph, grid_cell=args.grid_cell,
+                     spmv_tile=args.spmv_tile)
+    setup_s = time.perf_counter() - t0
+    m = sim.model
+
+    # 1. warm-up
+    t0 = time.perf_counter()
+    for _ in range(args.warmup):
+        sim.step()
+    warmup_s = time.perf_counter() - t0
+
+    # 2. throughput, normal mode
+    wp.synchronize_device(device)
+    iters = []
+    t0 = time.perf_counter()
+    for _ in range(args.steps):
+        info = sim.step()
+        iters.append(info.ppe.iterations)
+    wp.synchronize_device(device)
+    wall = time.perf_counter() - t0
+    mem1 = device_memory(device)
+
+    # 3. stage timing
+    timers = sim.set_timers(True)
+    iters_timed = []
+    t0 = time.perf_counter()
+    for i in range(args.timed_steps):
+        info = sim.step()
+        iters_timed.append(info.ppe.iterations)
+        if args.probe_every and (i + 1) % args.probe_every == 0:
+            with timers.stage("probes/recording"):
+                front_position(sim.fluid_positions(), m.l0)
+    timed_wall = time.perf_counter() - t0
+    stages = timers.per_step()
+    sim.set_timers(False)
+    nnz = sim.ppe.stored_entries()
+
+    # PPE bandwidth
+    sbytes = 4 if sim.scalar is wp.float32 else 8
+    bpi = cg_bytes_per_iteration(m.n_pressure, nnz, sbytes)
+    mean_it_timed = float(np.mean(iters_timed)) if iters_timed else float("nan")
+    solve_ms = stages.get("PPE solve", float("nan"))
+    ms_per_it = solve_ms / (mean_it_timed + 1.0)
+    ppe_gbs = bpi / (ms_per_it * 1e-3) / 1e9
+    copy_bw = copy_bandwidth(device) if device.is_cuda and not args.no_copy_bw else None
+
+    if device.is_cuda:
+        peak = mem1.get("pool_high", mem0["free"] - mem1["free"])
+    else:
+        peak = mem1["maxrss"] - mem0["maxrss"]
+    res = {
+        "device": str(device), "device_name": device.name, "host": platform.node(),
+        "cpu_count": os.cpu_count(), "warp": wp.config.version,
+        "scene": scene.name, "dim": args.dim, "l0": m.l0,
+        "particles_requested": args.particles[0],
+        "fluid": m.n_fluid, "wall": m.n_wall, "dummy": m.n_dummy, "pressure_rows": m.n_pressure,
+        "total": m.n_total,
+        "precision": sim.scalar.__name__, "solver": sim.solver, "graph": sim.use_graph,
+        "grid_cell": args.grid_cell, "spmv_tile": args.spmv_tile,
+        "ppe_tolerance": scene.numerics.ppe_tolerance,
+        "setup_s": setup_s, "warmup_steps": args.warmup, "warmup_s": warmup_s,
+        "steps": args.steps, "wall_s": wall, "ms_per_step": wall / args.steps * 1e3,
+        "particle_steps_per_s": m.n_fluid * args.steps / wall,
+        "total_particle_steps_per_s": m.n_total * args.steps / wall,
+        "ppe_iterations_mean": float(np.mean(iters)), "ppe_iterations_max": int(np.max(iters)),
+        "timed_steps": args.timed_steps, "timed_wall_s": timed_wall,
+        "timed_ms_per_step": timed_wall / max(args.timed_steps, 1) * 1e3,
+        "ppe_iterations_mean_timed": mean_it_timed,
+        "stages_ms": {k: stages[k] for k in STAGE_ORDER if k in stages},
+        "probe_every": args.probe_every,
+        "ppe_nnz": nnz, "ppe_row_capacity": sim.ppe.row_capacity,
+        "ppe_bytes_per_iteration": bpi, "ppe_ms_per_iteration": ms_per_it,
+        "ppe_GBps": ppe_gbs,
+        "copy_GBps": copy_bw / 1e9 if copy_bw else None,
+        "ppe_bandwidth_fraction": (ppe_gbs * 1e9 / copy_bw) if copy_bw else None,
+        "peak_memory_bytes": int(peak), "bytes_per_particle": peak / m.n_total,
+        "bytes_per_fluid_particle": peak / m.n_fluid, "memory": mem1,
+        "sim_time_s": sim.state.time, "dt_last": sim.state.dt,
+    }
+    if args.sph:
+        res["sph"] = bench_sph(device, args.sph_particles or m.n_fluid, args.sph_frames)
+    return res
+
+
+# ---------------------------------------------------------------------------------------------
+def bench_sph(device, particles: float, frames: int) -> dict:
+    """Warp's own explicit SPH example (warp/examples/core/example_sph.py), scaled to about
+    ``particles`` particles through its smoothing length (the example's own knob: n = 32000/h^3),
+    timed per substep (grid build + density + acceleration + bounds + kick + drift)."""
+    import warp as wp
+    from warp.examples.core import example_sph as ex
+
+    h = (32000.0 / float(particles)) ** (1.0 / 3.0)
+
+    class Scaled(ex.Example):
+        # the example sets smoothing_length = 0.8 in __init__; keep ours instead
+        smoothing_length = property(lambda self: self._h, lambda self, value: None)
+
+        def __init__(self, h):
+            self._h = h
+            super().__init__(stage_path=None)
+
+    with wp.ScopedDevice(device):
+        e = Scaled(h)
+        with contextlib.redirect_stdout(io.StringIO()):
+            e.step()  # compile, warm up
+            wp.synchronize_device(device)
+            t0 = time.perf_counter()
+            for _ in range(frames):
+                e.step()
+            wp.synchronize_device(device)
+            wall = time.perf_counter() - t0
+    substeps = frames * e.sim_step_to_frame_ratio
+    return {"example": "warp/examples/core/example_sph.py", "particles": e.n,
+            "smoothing_length": h, "frames": frames, "substeps": substeps, "wall_s": wall,
+            "ms_per_substep": wall / substeps * 1e3,
+            "particle_steps_per_s": e.n * substeps / wall}
+
+
+# ---------------------------------------------------------------------------------------------
+def fmt_rate(x):
+    return f"{x:.3g}" if x is not None else "-"
+
+
+def print_one(r: dict) -> None:
+    mib = 1 << 20
+    print(f"device            {r['device']} ({r['device_name']}), {r['precision']}, PPE "
+          f"{r['solver']}, graph {r['graph']}, Warp {r['warp']}")
+    print(f"scene             {r['scene']}, l0 = {r['l0']:.5g} m: {r['fluid']} fluid, "
+          f"{r['pressure_rows']} PPE rows, {r['total']} total particles")
+    print(f"steps             {r['steps']} after {r['warmup_steps']} warm-up, wall "
+          f"{r['wall_s']:.3f} s, {r['ms_per_step']:.3f} ms/step")
+    print(f"throughput        {r['particle_steps_per_s']:.4g} fluid particle-steps/s "
+          f"({r['total_particle_steps_per_s']:.4g} counting all particles)")
+    print(f"PPE               {r['ppe_iterations_mean']:.1f} iterations/step (max "
+          f"{r['ppe_iterations_max']}), tol {r['ppe_tolerance']:g}, {r['ppe_nnz']} entries, "
+          f"{r['ppe_ms_per_iteration']:.4g} ms/iteration, {r['ppe_GBps']:.1f} GB/s"
+          + (f" = {100 * r['ppe_bandwidth_fraction']:.0f} % of copy bandwidth "
+             f"{r['copy_GBps']:.0f} GB/s" if r.get("copy_GBps") else ""))
+    print(f"memory            peak {r['peak_memory_bytes'] / mib:.1f} MiB = "
+          f"{r['bytes_per_particle']:.0f} B/particle ({r['bytes_per_fluid_particle']:.0f} B per "
+          "fluid particle)")
+    print(f"stage timing      {r['timed_steps']} steps with timers, "
+          f"{r['timed_ms_per_step']:.3f} ms/step, {r['ppe_iterations_mean_timed']:.1f} PPE it/step")
+    total = sum(r["stages_ms"].values())
+    for k, v in r["stages_ms"].items():
+        print(f"  {k:<24}{v:10.3f} ms  {100 * v / total:5.1f} %")
+    if "sph" in r:
+        s = r["sph"]
+        print(f"Warp SPH example  {s['particles']} particles, {s['ms_per_substep']:.3f} ms/substep,"
+              f" {s['particle_steps_per_s']:.4g} particle-steps/s")
+
+
+def print_table(rows: list[dict]) -> None:
+    head = ("device", "dim", "fluid", "total", "steps", "ms/step", "fluid p-steps/s",
+            "PPE it", "ms/it", "PPE GB/s", "B/particle")
+    print(" | ".join(head))
+    for r in rows:
+        if "error" in r:
+            print(f"{r.get('device', '?')} | {r.get('dim', '?')} | {r.get('particles_requested')}"
+                  f" | error: {r['error']}")
+            continue
+        frac = (f" ({100 * r['ppe_bandwidth_fraction']:.0f} %)"
+                if r.get("ppe_bandwidth_fraction") else "")
+        print(" | ".join([r["device_name"], str(r["dim"]), str(r["fluid"]), str(r["total"]),
+                          str(r["steps"]), f"{r['ms_per_step']:.2f}",
+                          f"{r['particle_steps_per_s']:.3g}", f"{r['ppe_iterations_mean']:.0f}",
+                          f"{r['ppe_ms_per_iteration']:.3g}", f"{r['ppe_GBps']:.0f}{frac}",
+                          f"{r['bytes_per_particle']:.0f}"]))
+        if "sph" in r:
+            s = r["sph"]
+            print(f"  Warp SPH example: {s['particles']} particles, "
+                  f"{s['ms_per_substep']:.3f} ms/substep, "
+                  f"{s['particle_steps_per_s']:.3g} particle-steps/s")
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--device", default="cpu")
+    p.add_argument("--dim", type=int, choices=(2, 3), default=3)
+    p.add_argument("--particles", type=float, nargs="+", default=[1e4],
+                   help="fluid particles (approximate); several values run a series")
+    p.add_argument("--steps", type=int, default=20, help="timed steps in the normal mode")
+    p.add_argument("--warmup", type=int, default=10)
+    p.add_argument("--timed-steps", type=int, default=None,
+                   help="steps with stage timers (default: --steps)")
+    p.add_argument("--probe-every", type=int, default=10)
+    p.add_argument("--tol", type=float, default=None, help="PPE relative tolerance (default 1e-6)")
+    p.add_argument("--precision", choices=("auto", "float32", "float64"), default=None)
+    p.add_argument("--solver", choices=("auto", "warp", "scipy"), default=None)
+    p.add_argument("--graph", choices=("auto", "on", "off"), default="auto")
+    p.add_argument("--grid-cell", type=float, default=1.0,
+                   help="hash-grid cell / largest effective radius")
+    p.add_argument("--spmv-tile", type=int, default=0)
+    p.add_argument("--sph", action="store_true", help="also run Warp's SPH example")
+    p.add_argument("--sph-particles", type=float, default=None)
+    p.add_argument("--sph-frames", type=int, default=2)
+    p.add_argument("--no-copy-bw", action="store_true")
+    p.add_argument("--json", default=None, help="write the results here")
+    p.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
+    args = p.parse_args(argv)
+    if args.timed_steps is None:
+        args.timed_steps = args.steps
+
+    if args.child:
+        try:
+            res = bench_one(args)
+        except Exception as exc:  # noqa: BLE001 - report, let the series go on
+            res = {"device": args.device, "dim": args.dim, "particles_requested": args.particles[0],
+                   "error": f"{type(exc).__name__}: {exc}"}
+        Path(args.json).write_text(json.dumps(res, indent=1))
+        return 0
+
+    results = []
+    for n in args.particles:
+        with tempfile.NamedTemporaryFile(suffix=".json", delete=False) as f:
+            out = f.name
+        cmd = [sys.executable, __file__, "--child", "--json", out, "--particles", str(n)]
+        passthrough, skip = [], False
+        for a in (sys.argv[1:] if argv is None else list(argv)):
+            if skip and not a.startswith("--"):
+                continue
+            skip = False
+            if a in ("--particles", "--json"):
+                skip = True
+            elif not a.startswith(("--particles=", "--json=")):
+                passthrough.append(a)
+        t0 = time.perf_counter()
+        proc = subprocess.run(cmd + passthrough)
+        try:
+            res = json.loads(Path(out).read_text())
+        except (OSError, ValueError):
+            res = {"device": args.device, "dim": args.dim, "particles_requested": n,
+                   "error": f"benchmark process exited with status {proc.returncode}"}
+        if os.path.exists(out):
+            os.unlink(out)
+        res["process_s"] = time.perf_counter() - t0
+        results.append(res)
+        if "error" in res:
+            print(f"[{args.device} {args.dim}D {n:g}] {res['error']}", flush=True)
+        else:
+            print_one(res)
+            print(flush=True)
+    if len(results) > 1:
+        print_table(results)
+    if args.json:
+        doc = {"command": "python tools/bench.py " + " ".join(sys.argv[1:] if argv is None
+                                                              else argv),
+               "date": time.strftime("%Y-%m-%d %H:%M:%S"), "results": results}
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(doc, indent=1))
+    return 0 if all("error" not in r for r in results) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

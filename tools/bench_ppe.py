@@ -1,0 +1,209 @@
+"""Benchmark of the PPE solve on a real dam-break matrix: SpMV and CG bandwidth, solver choice.
+
+    python tools/bench_ppe.py --device cuda:0 --particles 1e6 --json results/bench_ppe_h100.json
+    python tools/bench_ppe.py --device cpu --particles 1e4 3e4
+
+For each size, the 3D dam break of tools/bench.py is run for ``--steps`` steps (so the matrix has
+free-surface, wall and interior rows and the pressure is a realistic warm start), then on that
+matrix:
+
+- SpMV ``y = A x`` (``warp.sparse.bsr_mv``) for several lanes-per-row settings (``tile``; -1 = one
+  thread per row), ms and GB/s for the bytes it must move at least (values + column indices +
+  row counts/offsets + x + y once);
+- ``--iterations`` iterations of Warp's Jacobi-preconditioned CG (tolerance never met): ms per
+  iteration and GB/s for ``bench.cg_bytes_per_iteration``, next to the device-to-device copy
+  bandwidth measured in the same process;
+- the solve to ``--tol`` from the warm start (the previous step's pressure) and from zero with
+  Warp's CG in the run's precision, and with scipy's CG (float64, on the host CPU): iterations,
+  time, and the true relative residual ||b - A p|| / ||b|| evaluated in float64.
+
+On the CPU this is the measurement behind ``ppe_solver = "auto"`` (scipy there, Warp on CUDA).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "tools"))
+
+from bench import cg_bytes_per_iteration, copy_bandwidth, dambreak_scene  # noqa: E402
+
+
+def timed(device, fn, repeats):
+    import numpy as np
+    import warp as wp
+
+    times = []
+    for _ in range(repeats):
+        wp.synchronize_device(device)
+        t0 = time.perf_counter()
+        fn()
+        wp.synchronize_device(device)
+        times.append(time.perf_counter() - t0)
+    return float(np.median(times))
+
+
+def bench_size(args, particles) -> dict:
+    import numpy as np
+    import scipy.sparse as sp
+    from scipy.sparse.linalg import cg as scipy_cg
+    import warp as wp
+    import warp.sparse as wps
+
+    from mpmps_warp.stepper import Simulation
+
+    device = wp.get_device(args.device)
+    scene = dambreak_scene(3, particles, args.tol, args.precision, "scipy" if device.is_cpu
+                           else "warp")
+    sim = Simulation(scene, device)
+    for _ in range(args.steps):
+        sim.step()
+    ppe, st, m = sim.ppe, sim.state, sim.model
+    n, s = m.n_pressure, sim.scalar
+    sbytes = 4 if s is wp.float32 else 8
+    nnz = ppe.stored_entries()
+    a64, b64 = ppe.to_scipy()
+    p_prev = wp.clone(st.pressure)  # the pressure the next solve warm-starts from
+    out = {"device": str(device), "device_name": device.name, "precision": s.__name__,
+           "fluid": m.n_fluid, "rows": n, "nnz": nnz, "row_capacity": ppe.row_capacity,
+           "steps_before": args.steps, "tol": args.tol}
+
+    # SpMV
+    x = wp.array(np.random.default_rng(0).random(n), dtype=s, device=device)
+    y = wp.zeros(n, dtype=s, device=device)
+    spmv_bytes = nnz * (4 + sbytes) + 8 * n + 2 * n * sbytes
+    tiles = [int(t) for t in args.tiles] if device.is_cuda else [-1]
+    out["spmv"] = []
+    for tile in tiles:
+        def spmv(tile=tile, reps=args.spmv_repeats):
+            for _ in range(reps):
+                wps.bsr_mv(ppe.matrix, x, y, 1.0, 0.0, tile_size=tile)
+        spmv(reps=1)
+        if device.is_cuda:
+            with wp.ScopedCapture(device=device, force_module_load=False) as cap:
+                spmv()
+            t = timed(device, lambda: wp.capture_launch(cap.graph), 5) / args.spmv_repeats
+        else:
+            t = timed(device, lambda: spmv(reps=1), 3)
+        out["spmv"].append({"tile": tile, "ms": t * 1e3, "GBps": spmv_bytes / t / 1e9})
+    ref = a64 @ x.numpy().astype(np.float64)
+    out["spmv_check"] = float(np.abs(y.numpy() - ref).max() / np.abs(ref).max())
+    best = min(out["spmv"], key=lambda r: r["ms"])
+    ppe.spmv_tile = best["tile"] if device.is_cuda else -1
+
+    # CG, fixed iteration count
+    p = wp.clone(p_prev)
+    k = args.iterations if device.is_cuda else max(2, args.iterations // 20)
+
+    def fixed():
+        wp.copy(p, p_prev)
+        ppe._solve_warp(p, 1e-30, k)
+    fixed()
+    t = timed(device, fixed, 3)
+    bpi = cg_bytes_per_iteration(n, nnz, sbytes)
+    out["cg_fixed"] = {"iterations": k, "spmv_tile": ppe.spmv_tile, "ms_per_iteration":
+                       t / k * 1e3, "bytes_per_iteration": bpi, "GBps": bpi / (t / k) / 1e9}
+    if device.is_cuda:
+        out["copy_GBps"] = copy_bandwidth(device) / 1e9
+        out["cg_fixed"]["fraction_of_copy"] = out["cg_fixed"]["GBps"] / out["copy_GBps"]
+        best["fraction_of_copy"] = best["GBps"] / out["copy_GBps"]
+
+    # solve to tolerance: Warp CG (warm, cold), scipy CG (warm, cold)
+    bnorm = float(np.linalg.norm(b64))
+    out["solves"] = []
+    for start in ("warm", "cold"):
+        if not device.is_cuda and n > args.cpu_warp_rows:
+            break
+        def solve(start=start):
+            if start == "warm":
+                wp.copy(p, p_prev)
+            else:
+                p.zero_()
+            return ppe._solve_warp(p, args.tol, 20000)
+        info = solve()
+        t = timed(device, solve, 3 if device.is_cuda else 1)
+        res = float(np.linalg.norm(b64 - a64 @ p.numpy().astype(np.float64))) / bnorm
+        out["solves"].append({"solver": "warp", "precision": s.__name__, "start": start,
+                              "iterations": info.iterations, "ms": t * 1e3,
+                              "reported_residual": info.residual, "true_residual": res,
+                              "converged": info.converged})
+    m_inv = sp.diags(1.0 / a64.diagonal())
+    for start in ("warm", "cold"):
+        x0 = p_prev.numpy().astype(np.float64) if start == "warm" else np.zeros(n)
+        count = [0]
+
+        def cb(_):
+            count[0] += 1
+        t0 = time.perf_counter()
+        xs, info = scipy_cg(a64, b64, x0=x0, rtol=args.tol, atol=0.0, maxiter=20000, M=m_inv,
+                            callback=cb)
+        t = time.perf_counter() - t0
+        res = float(np.linalg.norm(b64 - a64 @ xs)) / bnorm
+        out["solves"].append({"solver": "scipy", "precision": "float64", "start": start,
+                              "iterations": count[0], "ms": t * 1e3, "true_residual": res,
+                              "converged": info == 0})
+    # scipy per-iteration cost on the host, for the solver choice
+    t0 = time.perf_counter()
+    reps = 20
+    for _ in range(reps):
+        a64 @ b64
+    out["scipy_spmv_ms"] = (time.perf_counter() - t0) / reps * 1e3
+    return out
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--device", default="cpu")
+    p.add_argument("--particles", type=float, nargs="+", default=[1e4])
+    p.add_argument("--steps", type=int, default=10)
+    p.add_argument("--tol", type=float, default=1e-6)
+    p.add_argument("--precision", choices=("auto", "float32", "float64"), default=None)
+    p.add_argument("--iterations", type=int, default=200)
+    p.add_argument("--tiles", nargs="+", default=["-1", "16", "32", "64", "128"])
+    p.add_argument("--spmv-repeats", type=int, default=20)
+    p.add_argument("--cpu-warp-rows", type=int, default=40000,
+                   help="skip Warp's CG solves to tolerance on the CPU above this many rows")
+    p.add_argument("--json", default=None)
+    args = p.parse_args(argv)
+
+    import warp as wp
+
+    wp.config.quiet = True
+    wp.config.log_level = wp.LOG_ERROR
+    rows = []
+    for n in args.particles:
+        r = bench_size(args, n)
+        rows.append(r)
+        print(f"{r['device_name']} {r['precision']}: {r['fluid']} fluid, {r['rows']} rows, "
+              f"{r['nnz']} entries ({r['nnz'] / r['rows']:.1f}/row)")
+        for s in r["spmv"]:
+            frac = f" ({100 * s['fraction_of_copy']:.0f} % of copy)" if "fraction_of_copy" in s else ""
+            print(f"  SpMV tile {s['tile']:>4}: {s['ms']:.4f} ms, {s['GBps']:.1f} GB/s{frac}")
+        c = r["cg_fixed"]
+        frac = (f", {100 * c['fraction_of_copy']:.0f} % of the {r['copy_GBps']:.0f} GB/s copy"
+                if "fraction_of_copy" in c else "")
+        print(f"  CG: {c['ms_per_iteration']:.4f} ms/iteration, {c['bytes_per_iteration'] / 1e6:.1f}"
+              f" MB/iteration, {c['GBps']:.1f} GB/s{frac}")
+        for s in r["solves"]:
+            print(f"  solve {s['solver']:<5} {s['precision']} {s['start']}: {s['iterations']} it, "
+                  f"{s['ms']:.1f} ms, true residual {s['true_residual']:.2e}"
+                  + ("" if s["converged"] else " (not converged)"))
+        print(f"  scipy SpMV on the host: {r['scipy_spmv_ms']:.3f} ms")
+        sys.stdout.flush()
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps({
+            "command": "python tools/bench_ppe.py " + " ".join(sys.argv[1:] if argv is None
+                                                               else argv),
+            "date": time.strftime("%Y-%m-%d %H:%M:%S"), "results": rows}, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
