@@ -1,0 +1,55 @@
+"""Tank containment: a last line of defence against wall penetration.
+
+Walls hold the liquid through the pressure of their wall-layer particles (method.md section 6).
+That fails when a wall particle next to a thin, fast film is flagged free surface (p = 0) while
+the fluid particle beside it is pushed towards it: the fluid particle then enters the dummy layers,
+which carry no pressure, and falls through the wall (seen in the 3D dam break at t = 0.53 s).
+
+This stage keeps every fluid particle centre inside the tank's inner faces (the open top
+excepted): a centre found beyond a face is put back on it and its normal velocity reflected with
+the collision model's restitution coefficient. Every correction is counted and reported by the run
+summary, so a run that leans on it says so.
+"""
+
+import functools
+
+import warp as wp
+
+
+@functools.lru_cache(maxsize=None)
+def make_containment_kernel(scalar):
+    vec = wp.types.vector(3, scalar)
+
+    @wp.kernel(module="unique")
+    def contain_in_tank(
+        x: wp.array(dtype=vec),
+        v: wp.array(dtype=vec),
+        lower: vec,  # inner faces of the walls, m
+        upper: vec,
+        closed_axes: int,  # axes 0 .. closed_axes-1 have walls on both sides; the last has a floor
+        restitution: scalar,
+        corrections: wp.array(dtype=int),
+    ):
+        i = wp.tid()
+        xi = x[i]
+        vi = v[i]
+        hit = False
+        for a in range(3):
+            if a <= closed_axes:
+                if xi[a] < lower[a]:
+                    xi[a] = lower[a]
+                    if vi[a] < scalar(0.0):
+                        vi[a] = -restitution * vi[a]
+                    hit = True
+            if a < closed_axes:
+                if xi[a] > upper[a]:
+                    xi[a] = upper[a]
+                    if vi[a] > scalar(0.0):
+                        vi[a] = -restitution * vi[a]
+                    hit = True
+        if hit:
+            x[i] = xi
+            v[i] = vi
+            wp.atomic_add(corrections, 0, 1)
+
+    return contain_in_tank

@@ -1,0 +1,49 @@
+"""Tank containment: fluid centres beyond a wall's inner face are put back and reflected."""
+
+from __future__ import annotations
+
+import numpy as np
+import warp as wp
+
+from mpmps_warp.kernels.boundary import make_containment_kernel
+
+
+def _apply(x, v, lower, upper, dim, restitution=0.2):
+    k = make_containment_kernel(wp.float64)
+    vec = wp.types.vector(3, wp.float64)
+    xa = wp.array(np.asarray(x, float), dtype=vec, device="cpu")
+    va = wp.array(np.asarray(v, float), dtype=vec, device="cpu")
+    count = wp.zeros(1, dtype=int, device="cpu")
+    wp.launch(k, dim=len(x), device="cpu",
+              inputs=[xa, va, vec(*lower), vec(*upper), dim - 1, wp.float64(restitution)],
+              outputs=[count])
+    return xa.numpy(), va.numpy(), int(count.numpy()[0])
+
+
+def test_particles_inside_are_untouched():
+    x = [[0.1, 0.1, 0.05], [0.3, 0.01, 0.64]]
+    v = [[1.0, -2.0, 0.5], [0.0, 0.0, -1.0]]
+    x2, v2, n = _apply(x, v, (0, 0, 0), (0.6, 0.15, 0.7), dim=3)
+    np.testing.assert_array_equal(x2, x)
+    np.testing.assert_array_equal(v2, v)
+    assert n == 0
+
+
+def test_penetrating_particles_are_put_back_and_reflected_3d():
+    # one through the floor, one through the far side wall (y), one through the end wall (x)
+    x = [[0.3, 0.07, -0.02], [0.3, 0.16, 0.2], [0.61, 0.07, 0.2]]
+    v = [[0.5, 0.0, -2.0], [0.0, 1.0, 0.0], [3.0, 0.0, 0.0]]
+    x2, v2, n = _apply(x, v, (0, 0, 0), (0.6, 0.15, 0.7), dim=3)
+    assert n == 3
+    np.testing.assert_allclose(x2, [[0.3, 0.07, 0.0], [0.3, 0.15, 0.2], [0.6, 0.07, 0.2]])
+    np.testing.assert_allclose(v2, [[0.5, 0.0, 0.4], [0.0, -0.2, 0.0], [-0.6, 0.0, 0.0]])
+
+
+def test_the_open_top_is_not_a_wall_2d():
+    x = [[0.3, 0.9, 0.0], [-0.01, 0.1, 0.0]]
+    v = [[0.0, 2.0, 0.0], [-1.0, 0.0, 0.0]]
+    x2, v2, n = _apply(x, v, (0, 0, 0), (0.6, 0.45, 0), dim=2)
+    assert n == 1
+    np.testing.assert_allclose(x2[0], x[0])  # above the rim: free
+    np.testing.assert_allclose(x2[1], [0.0, 0.1, 0.0])
+    np.testing.assert_allclose(v2[1], [0.2, 0.0, 0.0])
