@@ -444,3 +444,20 @@ def test_cli_records_and_replay_tool_lists_and_exports(tmp_path, capsys):
     assert replay.main(["export", str(rrd_path), "--step", "4", "-o", str(tmp_path / "s4.h5")]) == 0
     assert replay.main(["export", str(rrd_path), "--step", "5"]) == 2
     assert "step 5 is not in" in capsys.readouterr().err
+
+
+def test_render_tool_draws_the_recorded_steps_nearest_the_times(tmp_path):
+    import importlib.util
+
+    rrd_path = tmp_path / "out.rrd"
+    assert _cli("--max-steps", "12", "--rrd", str(rrd_path), "--log-every", "3") == 0
+    spec = importlib.util.spec_from_file_location("render", ROOT / "tools" / "render_frames.py")
+    render = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(render)
+    steps, times, _ = rrd.series(rrd_path, "kinetic_energy")
+    assert list(steps) == [0, 3, 6, 9, 12]
+    want = [0.0, times[2] + 0.2 * (times[3] - times[2]), 1.0]
+    png = tmp_path / "frames.png"
+    frames = render.render_frames(rrd_path, want, png, color="pressure")
+    assert [s for s, _ in frames] == [0, 6, 12]
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -51,6 +51,10 @@ def render_frames(path, times, out, color="speed", columns=3, dpi=90):
     is3d = np.ptp(solid[:, 2]) > 0
     vert = 2 if is3d else 1
     lo, hi = solid.min(axis=0), solid.max(axis=0)
+    if is3d:  # side view: leave out the front and back walls, which would hide the water
+        y = rrd.fluid_positions(path, frames[0][0], store=store)[:, 1]
+        solid = solid[(solid[:, 1] > y.min() - 0.5 * l0) & (solid[:, 1] < y.max() + 0.5 * l0)]
+    columns = max(1, min(columns, len(frames)))
     rows = int(np.ceil(len(frames) / columns))
     width = hi[0] - lo[0]
     height = hi[vert] - lo[vert]

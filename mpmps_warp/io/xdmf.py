@@ -2,8 +2,9 @@
 
 One temporal collection of uniform Polyvertex grids, one grid per snapshot, over the pressure-solved
 particles (fluid + wall; the static dummy layers are left out) with point attributes velocity,
-speed-free raw fields (pressure, number_density, free_surface), phase and role. Positions and
-velocities are read from the (N, 3) datasets of ``out.h5`` through XDMF HyperSlabs.
+pressure, number_density, free_surface, phase and role, in XDMF 2 syntax (read by both of
+ParaView's XDMF readers). Positions and velocities are read from the (N, 3) datasets of
+``out.h5`` through XDMF HyperSlabs (start / stride / count).
 
 The file is kept valid while the run goes on: each snapshot's grid is written over the closing
 tags together with new closing tags, so a reader (or a crash) between two snapshots sees a complete
@@ -18,7 +19,7 @@ from xml.sax.saxutils import escape, quoteattr
 
 HEADER = """<?xml version="1.0" ?>
 <!DOCTYPE Xdmf SYSTEM "Xdmf.dtd" []>
-<Xdmf Version="3.0" xmlns:xi="http://www.w3.org/2001/XInclude">
+<Xdmf Version="2.0" xmlns:xi="http://www.w3.org/2001/XInclude">
   <Domain>
     <Information Name="source" Value={source}/>
     <Grid Name="particles" GridType="Collection" CollectionType="Temporal">
