@@ -35,6 +35,12 @@ from mpmps_warp.stepper import Simulation  # noqa: E402
 
 SCENARIO = str(ROOT / "scenarios" / "dambreak.py")
 
+import importlib.util  # noqa: E402
+
+# a GPU machine may have h5py but not rerun-sdk: the Rerun tests skip there
+needs_rerun = pytest.mark.skipif(importlib.util.find_spec("rerun") is None,
+                                 reason="rerun-sdk is not installed")
+
 
 def make_sim(**kw) -> Simulation:
     return Simulation(load_scene(SCENARIO, dim=2, **kw), "cpu")
@@ -80,6 +86,7 @@ class Inject:
         pass
 
 
+@needs_rerun
 def test_recordings_read_back_equal_the_in_memory_state(tmp_path):
     rrd_path, h5_path = tmp_path / "out.rrd", tmp_path / "out.h5"
     sim = make_sim()
@@ -231,6 +238,7 @@ def test_restart_refuses_a_checkpoint_of_another_scene(tmp_path, capsys):
     assert "not a mpmps_warp checkpoint" in capsys.readouterr().err
 
 
+@needs_rerun
 def test_files_stay_valid_after_an_injected_exception(tmp_path):
     rrd_path, h5_path = tmp_path / "out.rrd", tmp_path / "out.h5"
     ckpt = tmp_path / "ckpt.h5"
@@ -257,6 +265,7 @@ def test_files_stay_valid_after_an_injected_exception(tmp_path):
     assert not list(tmp_path.glob(".*tmp*"))
 
 
+@needs_rerun
 def test_blow_up_writes_the_failing_state(tmp_path, capsys):
     rrd_path, h5_path, ckpt = tmp_path / "out.rrd", tmp_path / "out.h5", tmp_path / "ckpt.h5"
     sim = make_sim()
@@ -278,6 +287,7 @@ def test_blow_up_writes_the_failing_state(tmp_path, capsys):
     assert any("injected blow-up" in t for t in data["/log"]["TextLog:text"])
 
 
+@needs_rerun
 def test_killed_run_leaves_readable_files(tmp_path):
     rrd_path, h5_path, ckpt = tmp_path / "out.rrd", tmp_path / "out.h5", tmp_path / "ckpt.h5"
     env = dict(os.environ, PYTHONPATH=str(ROOT))
@@ -321,6 +331,7 @@ def test_killed_run_leaves_readable_files(tmp_path):
         hdf5.read_snapshot(h5_path, common)["positions"][: sim.model.n_fluid].astype(np.float32))
 
 
+@needs_rerun
 def test_ctrl_c_closes_the_recording(tmp_path):
     rrd_path, ckpt = tmp_path / "out.rrd", tmp_path / "ckpt.h5"
     env = dict(os.environ, PYTHONPATH=str(ROOT))
@@ -368,7 +379,7 @@ def test_checkpoint_write_is_atomic(tmp_path, monkeypatch):
     assert not list(tmp_path.glob(".*tmp*"))
 
 
-@pytest.mark.parametrize("option", ["--rrd", "--h5", "--checkpoint"])
+@pytest.mark.parametrize("option", [pytest.param("--rrd", marks=needs_rerun), "--h5", "--checkpoint"])
 def test_bad_output_paths_fail_before_the_run(tmp_path, capsys, option):
     afile = tmp_path / "file.txt"
     afile.write_text("x")
@@ -381,6 +392,7 @@ def test_bad_output_paths_fail_before_the_run(tmp_path, capsys, option):
     assert not list((tmp_path).glob("*.rrd"))
 
 
+@needs_rerun
 def test_disk_running_full_mid_run_stops_cleanly(tmp_path):
     rrd_path, h5_path = tmp_path / "out.rrd", tmp_path / "out.h5"
     sim = make_sim()
@@ -414,6 +426,7 @@ def test_outputs_are_lazy():
     assert out.returncode == 0, out.stderr
 
 
+@needs_rerun
 def test_cli_records_and_replay_tool_lists_and_exports(tmp_path, capsys):
     import importlib.util
 
@@ -446,6 +459,7 @@ def test_cli_records_and_replay_tool_lists_and_exports(tmp_path, capsys):
     assert "step 5 is not in" in capsys.readouterr().err
 
 
+@needs_rerun
 def test_render_tool_draws_the_recorded_steps_nearest_the_times(tmp_path):
     import importlib.util
 
