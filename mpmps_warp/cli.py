@@ -28,7 +28,8 @@ ppe_tolerance, ppe_max_iterations, precision, collision_distance, restitution,
 clamp_negative_pressure, compressibility, max_speed), physics.<key> (gravity, viscosity,
 collision), blocks.<i>.<key>, tank.<key>, phases.<i>.<key>. Values are Python literals.
 
-exit status: 0 finished, 2 bad input, 3 simulation became unstable, 130 interrupted.
+exit status: 0 finished, 1 an output could not be written mid-run (what was written stays valid),
+2 bad input, 3 simulation became unstable, 130 interrupted.
 """
 
 
