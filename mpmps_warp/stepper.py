@@ -129,12 +129,15 @@ class Simulation:
     - ``grid_cell``: hash-grid cell edge as a multiple of the largest effective radius (default
       1). A smaller cell visits fewer candidate neighbours per query but more cells; it changes
       the order in which neighbours are summed, so results differ in the last bits.
-    - ``spmv_tile``: lanes per matrix row of the CUDA sparse product in the PPE solve (0: Warp's
-      heuristic).
+    - ``ppe_layout``: the PPE matrix layout, ``"sell"`` (SELL-32, the CUDA default) or ``"bsr"``
+      (padded-CSR ``warp.sparse`` matrix, the CPU default); same entries, same results.
+    - ``spmv_tile``: lanes per matrix row of ``warp.sparse.bsr_mv`` in the ``bsr`` layout on
+      CUDA (0: Warp's heuristic).
     """
 
     def __init__(self, scene: Scene, device: str | None = "cpu", *, timers: bool = False,
-                 graph: bool | None = None, grid_cell: float = 1.0, spmv_tile: int = 0):
+                 graph: bool | None = None, grid_cell: float = 1.0, spmv_tile: int = 0,
+                 ppe_layout: str | None = None):
         scene.validate()
         self.scene = scene
         self.device = wp.get_device(device)
@@ -171,7 +174,8 @@ class Simulation:
         self._lower = self.vec(*m.domain_lower)
         self._upper = self.vec(*m.domain_upper)
         capacity = int(1.5 * (m.laplacian_lattice.neighbours + 1)) + 1
-        self.ppe = PressureSystem(m.n_pressure, capacity, self.scalar, dev, spmv_tile=spmv_tile)
+        self.ppe = PressureSystem(m.n_pressure, capacity, self.scalar, dev, spmv_tile=spmv_tile,
+                                  layout=ppe_layout)
         self._speed2 = wp.zeros(1, dtype=self.scalar, device=dev)
         self._counts = wp.zeros(3, dtype=int, device=dev)
         # device-side step control and the packed read-back

@@ -5,6 +5,7 @@
 - a PPE row overflow is caught by the step's read-back and the step is redone, bitwise;
 - the stage timers change nothing but the clock;
 - the Warp CG wrapper (reused functor, Jacobi from the assembly) agrees with scipy;
+- the SELL-32 matrix layout (the CUDA default) gives the padded-CSR (BSR) layout's run;
 - float32 and float64 runs of the 2D dam break agree;
 - CUDA only: the captured whole-step graph gives the launch-by-launch result.
 """
@@ -40,10 +41,11 @@ def run(sim, steps):
     return sim.state.numpy(), infos
 
 
+@pytest.mark.parametrize("layout", ["bsr", "sell"])
 @pytest.mark.parametrize("device", DEVICES)
-def test_cell_ordered_kernels_match_plain_kernels(device):
+def test_cell_ordered_kernels_match_plain_kernels(device, layout):
     # Given a 3D dam break a few steps in (so particles are off the lattice)
-    sim = Simulation(small_dambreak(dim=3, l0=0.025), device)
+    sim = Simulation(small_dambreak(dim=3, l0=0.025), device, ppe_layout=layout)
     run(sim, 3)
     m, k, s, st = sim.model, sim.kernels, sim.scalar, sim.state
     x = st.positions
@@ -119,6 +121,34 @@ def test_overflowing_ppe_rows_redo_the_step_bitwise():
     assert [i.ppe.iterations for i in ia] == [i.ppe.iterations for i in ib]
 
 
+@pytest.mark.parametrize("solver", ["scipy", "warp"])
+def test_sell_and_bsr_layouts_give_the_same_run(solver):
+    # The two PPE matrix layouts hold the same entries in the same order: on the CPU both the
+    # scipy path (host CSR) and Warp's CG (same summation order in both products) give bitwise
+    # the same run
+    runs = []
+    for layout in ("bsr", "sell"):
+        sim = Simulation(small_dambreak(dim=2, l0=0.02, ppe_solver=solver), "cpu",
+                         ppe_layout=layout)
+        assert sim.ppe.layout == layout
+        runs.append(run(sim, 4))
+    (a, ia), (b, ib) = runs
+    for k in ("positions", "velocities", "pressure"):
+        np.testing.assert_array_equal(a[k], b[k])
+    assert [i.ppe.iterations for i in ia] == [i.ppe.iterations for i in ib]
+
+
+def test_sell_product_matches_scipy():
+    sim = Simulation(small_dambreak(dim=3, l0=0.03), "cpu", ppe_layout="sell")
+    sim.step()
+    a, _ = sim.ppe.to_scipy()
+    x = np.random.default_rng(1).random(sim.model.n_pressure)
+    xw = wp.array(x, dtype=sim.scalar, device="cpu")
+    y = wp.zeros_like(xw)
+    sim.ppe.spmv(xw, y)
+    np.testing.assert_allclose(y.numpy(), a @ x, rtol=1e-12, atol=1e-12 * np.abs(a @ x).max())
+
+
 @pytest.mark.parametrize("device", DEVICES)
 def test_stage_timers_change_nothing_but_the_clock(device):
     plain = Simulation(small_dambreak(dim=2, l0=0.02), device)
@@ -143,7 +173,7 @@ def test_warp_cg_wrapper_agrees_with_scipy(device):
     # Given the same 2D dam break solved with Warp's CG (on the CPU: host residual checks; on
     # CUDA: the device-side loop) and with scipy's CG, both float64
     kw = dict(l0=0.02, precision="float64", ppe_tolerance=1e-10)
-    w = Simulation(small_dambreak(dim=2, ppe_solver="warp", **kw), device)
+    w = Simulation(small_dambreak(dim=2, ppe_solver="warp", **kw), device, ppe_layout="sell")
     s = Simulation(small_dambreak(dim=2, ppe_solver="scipy", **kw), "cpu")
     a, iw = run(w, 5)
     b, is_ = run(s, 5)

@@ -96,9 +96,12 @@ def copy_bandwidth(device, nbytes: int = 1 << 30, repeats: int = 20) -> float:
     return 2.0 * n * 4 / float(np.median(times))
 
 
-def cg_bytes_per_iteration(n_rows: int, nnz: int, scalar_bytes: int) -> int:
-    """Fewest bytes one Jacobi-preconditioned CG iteration of Warp's CG moves (see module doc)."""
-    return nnz * (4 + scalar_bytes) + 8 * n_rows + 19 * n_rows * scalar_bytes
+def cg_bytes_per_iteration(n_rows: int, nnz: int, scalar_bytes: int, offsets: bool = True) -> int:
+    """Fewest bytes one Jacobi-preconditioned CG iteration of Warp's CG moves (see module doc):
+    the stored entries (value + column index), the row counts (and the row offsets of the BSR
+    layout) once, and 19 vector reads/writes."""
+    index = (8 if offsets else 4) * n_rows
+    return nnz * (4 + scalar_bytes) + index + 19 * n_rows * scalar_bytes
 
 
 def device_memory(device) -> dict:
@@ -129,7 +132,7 @@ def bench_one(args) -> dict:
     t0 = time.perf_counter()
     graph = {"auto": None, "on": True, "off": False}[args.graph]
     sim = Simulation(scene, device, graph=graph, grid_cell=args.grid_cell,
-                     spmv_tile=args.spmv_tile)
+                     spmv_tile=args.spmv_tile, ppe_layout=args.layout)
     setup_s = time.perf_counter() - t0
     m = sim.model
 
@@ -167,7 +170,7 @@ def bench_one(args) -> dict:
 
     # PPE bandwidth
     sbytes = 4 if sim.scalar is wp.float32 else 8
-    bpi = cg_bytes_per_iteration(m.n_pressure, nnz, sbytes)
+    bpi = cg_bytes_per_iteration(m.n_pressure, nnz, sbytes, offsets=sim.ppe.layout == "bsr")
     mean_it_timed = float(np.mean(iters_timed)) if iters_timed else float("nan")
     solve_ms = stages.get("PPE solve", float("nan"))
     ms_per_it = solve_ms / (mean_it_timed + 1.0)
@@ -186,7 +189,7 @@ def bench_one(args) -> dict:
         "fluid": m.n_fluid, "wall": m.n_wall, "dummy": m.n_dummy, "pressure_rows": m.n_pressure,
         "total": m.n_total,
         "precision": sim.scalar.__name__, "solver": sim.solver, "graph": sim.use_graph,
-        "grid_cell": args.grid_cell, "spmv_tile": args.spmv_tile,
+        "grid_cell": args.grid_cell, "spmv_tile": args.spmv_tile, "ppe_layout": sim.ppe.layout,
         "ppe_tolerance": scene.numerics.ppe_tolerance,
         "setup_s": setup_s, "warmup_steps": args.warmup, "warmup_s": warmup_s,
         "steps": args.steps, "wall_s": wall, "ms_per_step": wall / args.steps * 1e3,
@@ -255,7 +258,7 @@ def fmt_rate(x):
 def print_one(r: dict) -> None:
     mib = 1 << 20
     print(f"device            {r['device']} ({r['device_name']}), {r['precision']}, PPE "
-          f"{r['solver']}, graph {r['graph']}, Warp {r['warp']}")
+          f"{r['solver']} ({r['ppe_layout']}), graph {r['graph']}, Warp {r['warp']}")
     print(f"scene             {r['scene']}, l0 = {r['l0']:.5g} m: {r['fluid']} fluid, "
           f"{r['pressure_rows']} PPE rows, {r['total']} total particles")
     print(f"steps             {r['steps']} after {r['warmup_steps']} warm-up, wall "
@@ -323,6 +326,8 @@ def main(argv=None) -> int:
     p.add_argument("--grid-cell", type=float, default=1.0,
                    help="hash-grid cell / largest effective radius")
     p.add_argument("--spmv-tile", type=int, default=0)
+    p.add_argument("--layout", choices=("bsr", "sell"), default=None,
+                   help="PPE matrix layout (default: sell on CUDA, bsr on the CPU)")
     p.add_argument("--sph", action="store_true", help="also run Warp's SPH example")
     p.add_argument("--sph-particles", type=float, default=None)
     p.add_argument("--sph-frames", type=int, default=2)

@@ -20,7 +20,6 @@ matrix:
 On the CPU this is the measurement behind ``ppe_solver = "auto"`` (scipy there, Warp on CUDA).
 """
 
-from __future__ import annotations
 
 import argparse
 import json
@@ -33,6 +32,43 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tools"))
 
 from bench import cg_bytes_per_iteration, copy_bandwidth, dambreak_scene  # noqa: E402
+
+
+def _relayout_kernel(scalar):
+    import warp as wp
+
+    from mpmps_warp.kernels.mps import make_kernels
+
+    key = scalar.__name__
+    if key in _RELAYOUT:
+        return _RELAYOUT[key]
+    row_base = make_kernels("shakibaeinia_jin", scalar).row_base_func
+
+    @wp.kernel(module="unique")
+    def relayout(k_cap: int, src_sliced: int, src_cols: wp.array(dtype=int),
+                 src_vals: wp.array(dtype=scalar), src_counts: wp.array(dtype=int),
+                 dst_sliced: int, dst_cols: wp.array(dtype=int), dst_vals: wp.array(dtype=scalar),
+                 dst_counts: wp.array(dtype=int)):
+        i = wp.tid()
+        a = row_base(i, k_cap, src_sliced)
+        b = row_base(i, k_cap, dst_sliced)
+        sa = int(1)
+        if src_sliced != 0:
+            sa = 32
+        sb = int(1)
+        if dst_sliced != 0:
+            sb = 32
+        c = src_counts[i]
+        dst_counts[i] = c
+        for k in range(c):
+            dst_cols[b + k * sb] = src_cols[a + k * sa]
+            dst_vals[b + k * sb] = src_vals[a + k * sa]
+
+    _RELAYOUT[key] = relayout
+    return relayout
+
+
+_RELAYOUT: dict = {}
 
 
 def timed(device, fn, repeats):
@@ -56,6 +92,7 @@ def bench_size(args, particles) -> dict:
     import warp as wp
     import warp.sparse as wps
 
+    from mpmps_warp.solvers.ppe import PressureSystem
     from mpmps_warp.stepper import Simulation
 
     device = wp.get_device(args.device)
@@ -69,33 +106,54 @@ def bench_size(args, particles) -> dict:
     sbytes = 4 if s is wp.float32 else 8
     nnz = ppe.stored_entries()
     a64, b64 = ppe.to_scipy()
-    p_prev = wp.clone(st.pressure)  # the pressure the next solve warm-starts from
+    # the last solve's starting point: the pressure at the start of the last step
+    p_prev = wp.clone(sim._backup_p)
     out = {"device": str(device), "device_name": device.name, "precision": s.__name__,
            "fluid": m.n_fluid, "rows": n, "nnz": nnz, "row_capacity": ppe.row_capacity,
-           "steps_before": args.steps, "tol": args.tol}
+           "layout": ppe.layout, "steps_before": args.steps, "tol": args.tol}
 
-    # SpMV
+    # SpMV: the solver's layout, and the same matrix in the other layout
+    other = PressureSystem(n, ppe.row_capacity, s, device,
+                           layout="bsr" if ppe.layout == "sell" else "sell")
+    wp.launch(_relayout_kernel(s), dim=n, device=device,
+              inputs=[ppe.row_capacity, ppe.sliced, ppe.matrix.columns, ppe.matrix.values,
+                      ppe.matrix.row_counts, other.sliced],
+              outputs=[other.matrix.columns, other.matrix.values, other.matrix.row_counts])
     x = wp.array(np.random.default_rng(0).random(n), dtype=s, device=device)
     y = wp.zeros(n, dtype=s, device=device)
-    spmv_bytes = nnz * (4 + sbytes) + 8 * n + 2 * n * sbytes
-    tiles = [int(t) for t in args.tiles] if device.is_cuda else [-1]
+    ref = a64 @ x.numpy().astype(np.float64)
+    variants = []
+    for system in (ppe, other):
+        if system.layout == "bsr":
+            tiles = [int(t) for t in args.tiles] if device.is_cuda else [-1]
+            variants += [(system, t) for t in tiles]
+        else:
+            variants.append((system, None))
     out["spmv"] = []
-    for tile in tiles:
-        def spmv(tile=tile, reps=args.spmv_repeats):
+    for system, tile in variants:
+        offsets = 4 * n if system.layout == "bsr" else 0
+        spmv_bytes = nnz * (4 + sbytes) + 4 * n + offsets + 2 * n * sbytes
+
+        def spmv(system=system, tile=tile, reps=args.spmv_repeats):
             for _ in range(reps):
-                wps.bsr_mv(ppe.matrix, x, y, 1.0, 0.0, tile_size=tile)
+                if tile is None:
+                    system.spmv(x, y)
+                else:
+                    wps.bsr_mv(system.matrix, x, y, 1.0, 0.0, tile_size=tile)
         spmv(reps=1)
+        err = float(np.abs(y.numpy() - ref).max() / np.abs(ref).max())
         if device.is_cuda:
             with wp.ScopedCapture(device=device, force_module_load=False) as cap:
                 spmv()
             t = timed(device, lambda: wp.capture_launch(cap.graph), 5) / args.spmv_repeats
         else:
             t = timed(device, lambda: spmv(reps=1), 3)
-        out["spmv"].append({"tile": tile, "ms": t * 1e3, "GBps": spmv_bytes / t / 1e9})
-    ref = a64 @ x.numpy().astype(np.float64)
-    out["spmv_check"] = float(np.abs(y.numpy() - ref).max() / np.abs(ref).max())
+        out["spmv"].append({"layout": system.layout, "tile": tile, "ms": t * 1e3,
+                            "GBps": spmv_bytes / t / 1e9, "max_rel_error": err})
     best = min(out["spmv"], key=lambda r: r["ms"])
-    ppe.spmv_tile = best["tile"] if device.is_cuda else -1
+    if ppe.layout == "bsr":
+        ppe.spmv_tile = min((r for r in out["spmv"] if r["layout"] == "bsr"),
+                            key=lambda r: r["ms"])["tile"] if device.is_cuda else -1
 
     # CG, fixed iteration count
     p = wp.clone(p_prev)
@@ -106,13 +164,14 @@ def bench_size(args, particles) -> dict:
         ppe._solve_warp(p, 1e-30, k)
     fixed()
     t = timed(device, fixed, 3)
-    bpi = cg_bytes_per_iteration(n, nnz, sbytes)
-    out["cg_fixed"] = {"iterations": k, "spmv_tile": ppe.spmv_tile, "ms_per_iteration":
+    bpi = cg_bytes_per_iteration(n, nnz, sbytes, offsets=ppe.layout == "bsr")
+    out["cg_fixed"] = {"iterations": k, "layout": ppe.layout, "spmv_tile": ppe.spmv_tile,
+                       "ms_per_iteration":
                        t / k * 1e3, "bytes_per_iteration": bpi, "GBps": bpi / (t / k) / 1e9}
     if device.is_cuda:
         out["copy_GBps"] = copy_bandwidth(device) / 1e9
         out["cg_fixed"]["fraction_of_copy"] = out["cg_fixed"]["GBps"] / out["copy_GBps"]
-        best["fraction_of_copy"] = best["GBps"] / out["copy_GBps"]
+    out["spmv_best"] = best
 
     # solve to tolerance: Warp CG (warm, cold), scipy CG (warm, cold)
     bnorm = float(np.linalg.norm(b64))
@@ -134,7 +193,7 @@ def bench_size(args, particles) -> dict:
                               "reported_residual": info.residual, "true_residual": res,
                               "converged": info.converged})
     m_inv = sp.diags(1.0 / a64.diagonal())
-    for start in ("warm", "cold"):
+    for start in ("warm", "cold") if n <= args.scipy_rows else ("warm",):
         x0 = p_prev.numpy().astype(np.float64) if start == "warm" else np.zeros(n)
         count = [0]
 
@@ -169,6 +228,8 @@ def main(argv=None) -> int:
     p.add_argument("--spmv-repeats", type=int, default=20)
     p.add_argument("--cpu-warp-rows", type=int, default=40000,
                    help="skip Warp's CG solves to tolerance on the CPU above this many rows")
+    p.add_argument("--scipy-rows", type=int, default=300000,
+                   help="above this many rows, time scipy's CG from the warm start only")
     p.add_argument("--json", default=None)
     args = p.parse_args(argv)
 
@@ -183,8 +244,11 @@ def main(argv=None) -> int:
         print(f"{r['device_name']} {r['precision']}: {r['fluid']} fluid, {r['rows']} rows, "
               f"{r['nnz']} entries ({r['nnz'] / r['rows']:.1f}/row)")
         for s in r["spmv"]:
-            frac = f" ({100 * s['fraction_of_copy']:.0f} % of copy)" if "fraction_of_copy" in s else ""
-            print(f"  SpMV tile {s['tile']:>4}: {s['ms']:.4f} ms, {s['GBps']:.1f} GB/s{frac}")
+            frac = (f" ({100 * s['GBps'] / r['copy_GBps']:.0f} % of copy)" if r.get("copy_GBps")
+                    else "")
+            name = "sell" if s["tile"] is None else f"bsr tile {s['tile']}"
+            print(f"  SpMV {name:>13}: {s['ms']:.4f} ms, {s['GBps']:.1f} GB/s{frac}, "
+                  f"error {s['max_rel_error']:.1e}")
         c = r["cg_fixed"]
         frac = (f", {100 * c['fraction_of_copy']:.0f} % of the {r['copy_GBps']:.0f} GB/s copy"
                 if "fraction_of_copy" in c else "")

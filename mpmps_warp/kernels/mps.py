@@ -78,6 +78,14 @@ def make_kernels(kernel_name: str, scalar) -> SimpleNamespace:
             i = -1
         return i
 
+    @wp.func
+    def row_base(i: int, row_capacity: int, sliced: int) -> int:
+        """Slot of row i's first entry: padded CSR (row-major, stride 1) or, if sliced, SELL-32
+        (32 consecutive rows interleaved column by column, stride 32; see solvers/ppe.py)."""
+        if sliced != 0:
+            return (i >> 5) * (row_capacity * 32) + (i & 31)
+        return i * row_capacity
+
     @wp.kernel(module="unique")
     def to_grid_points(x: wp.array(dtype=vec), out: wp.array(dtype=wp.vec3)):
         i = wp.tid()
@@ -151,10 +159,11 @@ def make_kernels(kernel_name: str, scalar) -> SimpleNamespace:
                      rho: wp.array(dtype=scalar), n_pressure: int, re: scalar, lap_coef: scalar,
                      n0: scalar, inv_dt2: scalar, compressibility: scalar, density_weight: scalar,
                      divergence_weight: scalar, re_div: scalar, div_coef: scalar, row_capacity: int,
-                     i: int, columns: wp.array(dtype=int), values: wp.array(dtype=scalar),
-                     row_counts: wp.array(dtype=int), rhs: wp.array(dtype=scalar)) -> int:
-        """Row i of A p = b; returns its length before truncation to the capacity (see assemble_ppe)."""
-        base = i * row_capacity
+                     i: int, base: int, stride: int, columns: wp.array(dtype=int),
+                     values: wp.array(dtype=scalar), row_counts: wp.array(dtype=int),
+                     rhs: wp.array(dtype=scalar)) -> int:
+        """Row i of A p = b, its k-th entry at ``base + k stride``; returns the row's length before
+        truncation to the capacity (see assemble_ppe)."""
         if free_surface[i] != 0:
             columns[base] = i
             values[base] = one
@@ -184,8 +193,8 @@ def make_kernels(kernel_name: str, scalar) -> SimpleNamespace:
                     diag += a
                     if free_surface[j] == 0:
                         if count < row_capacity:
-                            columns[base + count] = j
-                            values[base + count] = -a
+                            columns[base + count * stride] = j
+                            values[base + count * stride] = -a
                         count += 1
         columns[base] = i
         values[base] = diag
@@ -311,6 +320,7 @@ def make_kernels(kernel_name: str, scalar) -> SimpleNamespace:
         row_counts: wp.array(dtype=int),
         rhs: wp.array(dtype=scalar),
         max_row_count: wp.array(dtype=int),
+        sliced: int,  # 0: padded CSR, 1: SELL-32 layout
     ):
         """One row of A p = b per pressure particle, in a padded CSR of fixed row capacity.
 
@@ -321,9 +331,13 @@ def make_kernels(kernel_name: str, scalar) -> SimpleNamespace:
         Rows whose entries exceed the capacity report it through ``max_row_count``.
         """
         i = wp.tid()
+        stride = int(1)
+        if sliced != 0:
+            stride = 32
         count = assemble_row(grid, x, v, n, free_surface, rho, n_pressure, re, lap_coef, n0, inv_dt2,
                              compressibility, density_weight, divergence_weight, re_div, div_coef,
-                             row_capacity, i, columns, values, row_counts, rhs)
+                             row_capacity, i, row_base(i, row_capacity, sliced), stride, columns,
+                             values, row_counts, rhs)
         if free_surface[i] == 0:
             wp.atomic_max(max_row_count, 0, count)
 
@@ -453,7 +467,7 @@ def make_kernels(kernel_name: str, scalar) -> SimpleNamespace:
         free_surface: wp.array(dtype=wp.int32), rho: wp.array(dtype=scalar), n_pressure: int,
         re: scalar, lap_coef: scalar, n0: scalar, params: wp.array(dtype=wp.float64),
         compressibility: scalar, density_weight: scalar, divergence_weight: scalar, re_div: scalar,
-        div_coef: scalar, row_capacity: int, columns: wp.array(dtype=int),
+        div_coef: scalar, row_capacity: int, sliced: int, columns: wp.array(dtype=int),
         values: wp.array(dtype=scalar), row_counts: wp.array(dtype=int), rhs: wp.array(dtype=scalar),
         inv_diag: wp.array(dtype=scalar), overflow: wp.array(dtype=int),
     ):
@@ -462,10 +476,15 @@ def make_kernels(kernel_name: str, scalar) -> SimpleNamespace:
         i = cell_ordered(grid, wp.tid(), n_pressure)
         if i < 0:
             return
+        base = row_base(i, row_capacity, sliced)
+        stride = int(1)
+        if sliced != 0:
+            stride = 32
         count = assemble_row(grid, x, v, n, free_surface, rho, n_pressure, re, lap_coef, n0,
                              scalar(params[1]), compressibility, density_weight, divergence_weight,
-                             re_div, div_coef, row_capacity, i, columns, values, row_counts, rhs)
-        inv_diag[i] = one / values[i * row_capacity]
+                             re_div, div_coef, row_capacity, i, base, stride, columns, values,
+                             row_counts, rhs)
+        inv_diag[i] = one / values[base]
         if count > row_capacity:
             wp.atomic_max(overflow, 0, count)
 
@@ -505,11 +524,29 @@ def make_kernels(kernel_name: str, scalar) -> SimpleNamespace:
         last_speed[0] = wp.sqrt(wp.max(s2, wp.float64(0.0)))
 
     @wp.kernel(module="unique")
-    def inverse_diagonal(row_capacity: int, values: wp.array(dtype=scalar),
+    def inverse_diagonal(row_capacity: int, sliced: int, values: wp.array(dtype=scalar),
                          inv_diag: wp.array(dtype=scalar)):
-        """1 / A_ii of a padded CSR whose rows start with their diagonal entry."""
+        """1 / A_ii of a padded matrix whose rows start with their diagonal entry."""
         i = wp.tid()
-        inv_diag[i] = one / values[i * row_capacity]
+        inv_diag[i] = one / values[row_base(i, row_capacity, sliced)]
+
+    @wp.kernel(module="unique")
+    def sell_mv(row_capacity: int, columns: wp.array(dtype=int), values: wp.array(dtype=scalar),
+                row_counts: wp.array(dtype=int), x: wp.array(dtype=scalar),
+                y: wp.array(dtype=scalar), alpha: scalar, beta: scalar,
+                z: wp.array(dtype=scalar)):
+        """z = alpha A x + beta y for A in SELL-32: one thread per row; the 32 threads of a warp
+        read slot k of 32 consecutive rows from 32 consecutive addresses (coalesced)."""
+        i = wp.tid()
+        base = row_base(i, row_capacity, 1)
+        acc = zero
+        for k in range(row_counts[i]):
+            slot = base + k * 32
+            acc += values[slot] * x[columns[slot]]
+        out = alpha * acc
+        if beta != zero:
+            out += beta * y[i]
+        z[i] = out
 
     # ---- generic operators on arbitrary fields (tests, probes) ---------------------------------
     @wp.kernel(module="unique")
@@ -555,4 +592,4 @@ def make_kernels(kernel_name: str, scalar) -> SimpleNamespace:
         out[i] = s * lap_coef
 
     return SimpleNamespace(**{k: v for k, v in locals().items() if isinstance(v, wp.Kernel)},
-                           vec=vec, scalar=scalar)
+                           vec=vec, scalar=scalar, row_base_func=row_base)

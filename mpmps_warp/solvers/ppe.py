@@ -9,10 +9,19 @@ or, with ``numerics.source_term = "mixed"``, the right-hand side of Tanaka & Mas
 gamma rho / dt^2 (n*_i - n0) / n0 - rho / dt <div u*>_i (gamma = ``numerics.source_relaxation``)
 
 is symmetric positive definite: the negated MPS Laplacian with Dirichlet rows (p = 0) for
-free-surface particles. It is stored as a *padded* CSR matrix (``warp.sparse.bsr_zeros`` with a
-uniform ``row_capacity``): row i owns slots ``[i K, i K + row_counts[i])``, diagonal first, so the
-assembly kernel writes its rows in place on the device: the rows are already grouped, so there
-is no sort, no prefix sum and no host round trip. The stepper's assembly (``assemble_into``)
+free-surface particles. Every row has the same capacity K and starts with its diagonal entry, so
+the assembly kernel writes its rows in place on the device: the rows are already grouped, so
+there is no sort, no prefix sum and no host round trip. Two layouts of the same entries
+(``layout``):
+
+- ``bsr``: a *padded* CSR ``warp.sparse`` matrix (``bsr_zeros`` with a uniform ``row_capacity``):
+  row i owns slots ``[i K, i K + row_counts[i])``; products through ``warp.sparse.bsr_mv``. The
+  CPU default.
+- ``sell``: SELL-32 (sliced ELLPACK, slice height 32): rows ``32 s .. 32 s + 31`` share a block
+  of ``32 K`` slots, entry k of row i at ``32 K (i // 32) + 32 k + i % 32``. One thread per row
+  then reads (and the assembly writes) 32 consecutive addresses per warp and slot, where the
+  row-major layout scatters a warp's reads over 32 rows; ``tools/bench_ppe.py`` measures both.
+  The CUDA default. The stepper's assembly (``assemble_into``)
 also writes the Jacobi preconditioner ``1 / A_ii`` and reports a row longer than the capacity
 through a device counter that the step's single read-back checks (the step is then redone with a
 larger capacity, see stepper.py); ``assemble`` is the stand-alone, synchronous form.
@@ -38,11 +47,17 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from types import SimpleNamespace
+
 import numpy as np
 import warp as wp
 import warp.sparse as wps
 
+from ..kernels.mps import make_kernels
+
 SOLVERS = ("warp", "scipy")
+LAYOUTS = ("bsr", "sell")
+SLICE = 32  # rows per slice of the SELL layout (one warp)
 CHECK_EVERY = 10  # host-side residual checks of Warp's CG where the device cannot loop itself
 
 
@@ -52,6 +67,10 @@ def resolve_solver(name: str, device) -> str:
     if name not in SOLVERS:
         raise ValueError(f"unknown PPE solver {name!r}; use one of auto, {', '.join(SOLVERS)}")
     return name
+
+
+def default_layout(device) -> str:
+    return "sell" if wp.get_device(device).is_cuda else "bsr"
 
 
 def device_loop_supported(device) -> bool:
@@ -78,15 +97,23 @@ def solve_info_from_device(iterations: float, rnorm2: float, atol2: float, tol: 
 class PressureSystem:
     """A padded-CSR PPE matrix and right-hand side, re-assembled every step.
 
-    ``spmv_tile``: lanes per row of the CUDA sparse matrix-vector product (``warp.sparse.bsr_mv``'s
-    ``tile_size``; 0 = Warp's heuristic, < 0 = one thread per row).
+    ``layout``: ``bsr`` or ``sell`` (module doc; default: ``sell`` on CUDA, ``bsr`` on the CPU).
+    ``spmv_tile``: lanes per row of ``warp.sparse.bsr_mv`` in the ``bsr`` layout on CUDA
+    (``tile_size``; 0 = Warp's heuristic, < 0 = one thread per row).
     """
 
-    def __init__(self, n_rows: int, row_capacity: int, scalar, device, spmv_tile: int = 0):
+    def __init__(self, n_rows: int, row_capacity: int, scalar, device, spmv_tile: int = 0,
+                 layout: str | None = None):
         self.n_rows = int(n_rows)
         self.scalar = scalar
         self.device = wp.get_device(device)
         self.spmv_tile = int(spmv_tile)
+        self.layout = default_layout(self.device) if layout is None else layout
+        if self.layout not in LAYOUTS:
+            raise ValueError(f"unknown PPE matrix layout {layout!r}; use one of {LAYOUTS}")
+        self.sliced = 1 if self.layout == "sell" else 0
+        # the SELL product (any weight function's kernel set has the same sell_mv)
+        self._sell_mv = make_kernels("shakibaeinia_jin", scalar).sell_mv
         self.rhs = wp.zeros(self.n_rows, dtype=scalar, device=self.device)
         self.inv_diag = wp.ones(self.n_rows, dtype=scalar, device=self.device)
         self.max_row_count = wp.zeros(1, dtype=int, device=self.device)
@@ -100,8 +127,19 @@ class PressureSystem:
 
     def _allocate(self, row_capacity: int) -> None:
         self.row_capacity = int(row_capacity)
-        self.matrix = wps.bsr_zeros(self.n_rows, self.n_rows, self.scalar, device=self.device,
-                                    row_capacity=self.row_capacity)
+        if self.layout == "bsr":
+            self.matrix = wps.bsr_zeros(self.n_rows, self.n_rows, self.scalar, device=self.device,
+                                        row_capacity=self.row_capacity)
+        else:
+            padded = -(-self.n_rows // SLICE) * SLICE
+            slots = padded * self.row_capacity
+            if slots >= 2 ** 31:
+                raise ValueError(f"PPE matrix of {slots} slots exceeds 32-bit indexing")
+            self.matrix = SimpleNamespace(
+                nrow=self.n_rows, ncol=self.n_rows, row_capacity=self.row_capacity,
+                columns=wp.zeros(slots, dtype=int, device=self.device),
+                values=wp.zeros(slots, dtype=self.scalar, device=self.device),
+                row_counts=wp.zeros(self.n_rows, dtype=int, device=self.device), offsets=None)
         self.generation += 1
         self._solve_graph = None  # references the old arrays
 
@@ -140,11 +178,12 @@ class PressureSystem:
                               s(density_weight), s(divergence_weight), s(re_div), s(div_coef),
                               self.row_capacity],
                       outputs=[self.matrix.columns, self.matrix.values, self.matrix.row_counts,
-                               self.rhs, self.max_row_count])
+                               self.rhs, self.max_row_count, self.sliced])
             longest = int(self.max_row_count.numpy()[0])
             if longest <= self.row_capacity:
                 wp.launch(kernels.inverse_diagonal, dim=self.n_rows, device=self.device,
-                          inputs=[self.row_capacity, self.matrix.values], outputs=[self.inv_diag])
+                          inputs=[self.row_capacity, self.sliced, self.matrix.values],
+                          outputs=[self.inv_diag])
                 return longest
             self.grow(longest)
         raise RuntimeError(f"PPE row capacity could not be grown to {longest}")
@@ -161,7 +200,7 @@ class PressureSystem:
         wp.launch(kernels.assemble_ppe_cells, dim=n_points, device=self.device,
                   inputs=[grid, x, v, n, free_surface, rho, self.n_rows, s(re), s(lap_coef), s(n0),
                           params, s(compressibility), s(density_weight), s(divergence_weight),
-                          s(re_div), s(div_coef), self.row_capacity],
+                          s(re_div), s(div_coef), self.row_capacity, self.sliced],
                   outputs=[self.matrix.columns, self.matrix.values, self.matrix.row_counts,
                            self.rhs, self.inv_diag, self.overflow])
 
@@ -172,14 +211,21 @@ class PressureSystem:
 
         counts = self.matrix.row_counts.numpy()[: self.n_rows]
         k = self.row_capacity
-        cols = self.matrix.columns.numpy()[: self.n_rows * k].reshape(self.n_rows, k)
-        vals = self.matrix.values.numpy()[: self.n_rows * k].reshape(self.n_rows, k)
+        cols = self._rows(self.matrix.columns.numpy())
+        vals = self._rows(self.matrix.values.numpy())
         mask = np.arange(k)[None, :] < counts[:, None]
         indptr = np.zeros(self.n_rows + 1, dtype=np.int64)
         np.cumsum(counts, out=indptr[1:])
         a = sp.csr_matrix((vals[mask].astype(np.float64), cols[mask], indptr),
                           shape=(self.n_rows, self.n_rows))
         return a, self.rhs.numpy().astype(np.float64)
+
+    def _rows(self, slots: np.ndarray) -> np.ndarray:
+        """(n_rows, K) host view of a slot array in either layout."""
+        n, k = self.n_rows, self.row_capacity
+        if self.layout == "bsr":
+            return slots[: n * k].reshape(n, k)
+        return slots.reshape(-1, k, SLICE).transpose(0, 2, 1).reshape(-1, k)[:n]
 
     def stored_entries(self) -> int:
         """Entries in use (sum of the row counts; a host read, for benchmarks)."""
@@ -188,10 +234,20 @@ class PressureSystem:
     # ------------------------------------------------------------------ Warp CG
     def _matvec(self, x, y, z, alpha, beta):
         """z = alpha A x + beta y with the current matrix (re-read at each call)."""
+        if self.layout == "sell":
+            m, s = self.matrix, self.scalar
+            wp.launch(self._sell_mv, dim=self.n_rows, device=self.device,
+                      inputs=[self.row_capacity, m.columns, m.values, m.row_counts, x, y,
+                              s(alpha), s(beta)], outputs=[z])
+            return
         if beta != 0.0 and z.ptr != y.ptr:
             wp.copy(src=y, dest=z)
         tile = self.spmv_tile if self.device.is_cuda else -1
         wps.bsr_mv(self.matrix, x, z, alpha, beta, tile_size=tile)
+
+    def spmv(self, x: wp.array, y: wp.array) -> None:
+        """y = A x with the solver's product."""
+        self._matvec(x, y, y, 1.0, 0.0)
 
     def warp_solver(self, p: wp.array, tol: float, maxiter: int):
         """The reusable ``warp.optim.linear.CG`` functor for this system (built once)."""
