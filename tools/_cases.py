@@ -131,7 +131,8 @@ class CaseResult:
     def to_json(self) -> dict:
         d = asdict(self)
         d["particle_steps_per_s"] = self.particle_steps_per_s
-        d["series"] = {k: np.asarray(v).tolist() for k, v in self.series.items()}
+        d["series"] = {k: np.round(np.asarray(v, dtype=np.float64), 6).tolist()
+                       for k, v in self.series.items()}  # plot data, 1e-6 is plenty
         return d
 
 
@@ -154,6 +155,21 @@ def load(scenario: str, overrides=(), **kwargs):
     for o in overrides:
         apply_override(scene, o)
     return scene.validate()
+
+
+def code_version() -> str:
+    """HEAD commit of the checkout, + '+dirty' when the engine (mpmps_warp/, scenarios/) has
+    uncommitted changes: results record which engine produced them."""
+    import subprocess
+
+    try:
+        head = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"],
+                              capture_output=True, text=True, timeout=10).stdout.strip()
+        dirty = subprocess.run(["git", "-C", str(ROOT), "diff", "--quiet", "HEAD", "--",
+                                "mpmps_warp", "scenarios"], timeout=10).returncode != 0
+        return head + ("+dirty" if dirty else "") if head else "unknown"
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
 
 
 _WARM = set()
@@ -191,7 +207,7 @@ def run(case: str, scene, t_end: float, device="cpu", on_step=None, max_wall: fl
     from mpmps_warp.errors import MPSError, SimulationError
     from mpmps_warp.stepper import Simulation
 
-    res = CaseResult(case=case, settings=dict(settings or {}))
+    res = CaseResult(case=case, settings={**(settings or {}), "code": code_version()})
     start = time.perf_counter()
     sim = None
     try:

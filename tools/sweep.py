@@ -292,45 +292,139 @@ def convergence(rows: list[dict], series: dict) -> dict:
     return out
 
 
-def add_numerical_error(rows: list[dict], series: dict) -> str | None:
-    """``err_num``: RMS relative difference of Z(T), T in [0.4, 3.1], from the finest-resolution
-    run at default settings (the closest thing to the converged solution of the model), so
-    agreement with the experiment by cancellation of errors shows up. Returns the reference id."""
-    cands = [r for r in rows if r["group"] in ("base", "resolution") and r["status"] == "ok"
-             and r["id"] in series]
-    if not cands:
-        return None
-    ref = min(cands, key=lambda r: float(r["l0"]))
-    window = (T_GRID >= 0.4) & (T_GRID <= 3.1)
-    z_ref = np.array([np.nan if v is None else v for v in series[ref["id"]]["Z"]])
-    for r in rows:
-        if r["status"] != "ok" or r["id"] not in series:
-            r["err_num"] = ""
+def _z(series: dict, ident: str) -> np.ndarray:
+    return np.array([np.nan if v is None else v for v in series[ident]["Z"]], dtype=np.float64)
+
+
+def reference_front(rows: list[dict], series: dict):
+    """The model's converged front Z(T), estimated by Richardson extrapolation from the three
+    finest default-setting runs l0, 2 l0, 4 l0 (order p measured from them; the finest run if
+    there is no such triplet). Returns (Z on T_GRID, description)."""
+    res_rows = {float(r["l0"]): r for r in rows
+                if r["group"] in ("base", "resolution") and r["status"] == "ok" and r["id"] in series}
+    if not res_rows:
+        return None, None
+    for h in sorted(res_rows):
+        k2 = next((x for x in res_rows if abs(x - 2 * h) < 1e-9), None)
+        k4 = next((x for x in res_rows if abs(x - 4 * h) < 1e-9), None)
+        if k2 is None or k4 is None:
             continue
-        z = np.array([np.nan if v is None else v for v in series[r["id"]]["Z"]])
+        z1, z2, z4 = _z(series, res_rows[h]["id"]), _z(series, res_rows[k2]["id"]), _z(series, res_rows[k4]["id"])
+        window = (T_GRID >= 0.4) & (T_GRID <= 3.1)
+        d_fine = np.sqrt(np.nanmean(((z2 - z1) / z1)[window] ** 2))
+        d_coarse = np.sqrt(np.nanmean(((z4 - z2) / z2)[window] ** 2))
+        p = math.log(d_coarse / d_fine, 2)
+        if p > 0.3:
+            return z1 + (z1 - z2) / (2 ** p - 1), (f"Richardson extrapolation from l0 = {h:g} / {k2:g} / "
+                                                   f"{k4:g} m (p = {p:.2f})")
+        break
+    h = min(res_rows)
+    return _z(series, res_rows[h]["id"]), f"finest run l0 = {h:g} m"
+
+
+def add_numerical_error(rows: list[dict], series: dict) -> str | None:
+    """``err_num``: RMS relative distance of Z(T), T in [0.4, 3.1], from the model's converged
+    front (``reference_front``): the discretisation error, independent of the experiment, so an
+    agreement with the experiment by cancellation of errors shows up. Also ``delay_T`` and
+    ``err_delayed``: the constant delay of the run that fits Martin & Moyce best, and the RMS
+    error after it (a diagnostic for the finite gate release, not a setting). Returns the
+    reference's description."""
+    z_ref, what = reference_front(rows, series)
+    mm = C.martin_moyce_front()
+    keep = mm["Z"] < C.DAM_TANK / C.DAM_A
+    window = (T_GRID >= 0.4) & (T_GRID <= 3.1)
+    for r in rows:
+        r["err_num"] = r["delay_T"] = r["err_delayed"] = ""
+        if r["status"] != "ok" or r["id"] not in series or z_ref is None:
+            continue
+        z = _z(series, r["id"])
         d = ((z - z_ref) / z_ref)[window]
         r["err_num"] = f"{float(np.sqrt(np.nanmean(d ** 2))):.6g}"
-    return ref["id"]
+        good = np.isfinite(z)
+        best = C._best_delay(T_GRID[good], z[good], mm["T"][keep], mm["Z"][keep])
+        r["delay_T"] = f"{best['best_delay_T']:.3g}"
+        r["err_delayed"] = f"{best['front_mm_rms_delayed']:.6g}"
+    return what
 
 
-def recommendations(rows: list[dict], targets=(0.10, 0.05, 0.02)) -> list[dict]:
-    ok = [r for r in rows if r["status"] == "ok" and math.isfinite(_f(r, "err_mm_rms"))
-          and r["group"] != "stability"]
+def classify(row: dict) -> str:
+    """Short reason for a run that did not finish, from the engine's message."""
+    import re
+
+    cause = row.get("cause", "")
+    if row["status"] == "aborted":
+        return "wall-time budget spent"
+    if "Courant number" in cause:
+        return "time step: Courant > 1 in one step (adaptive dt lags the acceleration)"
+    if "runaway velocity" in cause:
+        return "pressure blow-up (runaway velocity)"
+    if "left the domain" in cause:
+        m = re.search(r"at \(([-0-9.e]+), ([-0-9.e]+)", cause)
+        box = re.search(r"-> \(([-0-9.e]+), ([-0-9.e]+)\)", cause)
+        if m:
+            x, y = float(m.group(1)), float(m.group(2))
+            top = 0.45  # scenarios/dambreak.py tank height
+            y_max = float(box.group(2)) if box else math.inf
+            if y >= y_max - 0.02:
+                return (f"spurious jet (a particle reaches the domain top y = {y:.3g} m at x = {x:.3g} m, "
+                        f"{y - top:.2g} m above the walls)")
+            if y > top:
+                return (f"splash over the wall (a particle leaves at x = {x:.3g}, y = {y:.3g} m, above "
+                        f"the {top} m walls)")
+            return f"wall penetration (a particle passes the wall at x = {x:.3g}, y = {y:.3g} m)"
+        return "particle left the domain"
+    if "non-finite" in cause:
+        return "NaN / inf"
+    if "PPE did not converge" in cause:
+        return "PPE did not converge"
+    return cause[:80]
+
+
+def stability_flags(rows: list[dict]) -> dict:
+    """id -> note, for runs whose settings include a variant that failed in the ``stability``
+    group (run on to t = 1 s): 'exclude' for a blow-up, a wall penetration or a spurious jet,
+    'note' for a splash over the open tank's wall (the run stops there; not a failure of the
+    method)."""
+    grid_changes = {g["id"]: g["changes"] for g in grid()}
+    patterns = []
+    for r in rows:
+        if r["group"] == "stability" and r["status"] != "ok" and r["id"] in grid_changes:
+            why = classify(r)
+            patterns.append((grid_changes[r["id"]], "note" if why.startswith("splash over") else "exclude",
+                             f"{r['id']}: {why} at t = {_f(r, 't_reached'):.2f} s"))
+    flags = {}
+    for r in rows:
+        ch = grid_changes.get(r["id"], {})
+        for pat, kind, text in patterns:
+            if all(k in ch and ch[k] == v for k, v in pat.items()) and (pat or not ch):
+                prev = flags.get(r["id"])
+                if prev is None or (kind == "exclude" and prev[0] == "note"):
+                    flags[r["id"]] = (kind, text)
+    return flags
+
+
+def recommendations(rows: list[dict], targets=(0.10, 0.05, 0.02), key="err_mm_rms") -> list[dict]:
+    """For each error target, the cheapest (wall time) finished run whose ``key`` meets it,
+    leaving out settings whose variant broke after the impact in the stability group."""
+    flags = stability_flags(rows)
+    ok = [r for r in rows if r["status"] == "ok" and math.isfinite(_f(r, key))
+          and r["group"] != "stability" and flags.get(r["id"], ("",))[0] != "exclude"]
     out = []
     for tgt in targets:
-        meets = [r for r in ok if _f(r, "err_mm_rms") <= tgt]
+        meets = [r for r in ok if _f(r, key) <= tgt]
         if meets:
             r = min(meets, key=lambda r: _f(r, "wall_s"))
             out.append({"target": tgt, "met": True, "id": r["id"], "settings": describe(r),
+                        "note": flags.get(r["id"], ("", ""))[1],
                         "err": _f(r, "err_mm_rms"), "err_ko": _f(r, "err_ko_rms"),
-                        "err_num": _f(r, "err_num"),
-                        "wall_s": _f(r, "wall_s"), "particles": int(r["particles"]),
-                        "steps": int(r["steps"]), "psps": _f(r, "particle_steps_per_s")})
+                        "err_num": _f(r, "err_num"), "wall_s": _f(r, "wall_s"),
+                        "particles": int(r["particles"]), "steps": int(r["steps"]),
+                        "psps": _f(r, "particle_steps_per_s"), "ppe_it": _f(r, "ppe_it_mean")})
         else:
-            r = min(ok, key=lambda r: _f(r, "err_mm_rms")) if ok else None
+            r = min(ok, key=lambda r: _f(r, key)) if ok else None
             out.append({"target": tgt, "met": False, "best_id": r["id"] if r else None,
                         "best_settings": describe(r) if r else None,
-                        "best_err": _f(r, "err_mm_rms") if r else math.nan,
+                        "best_err": _f(r, key) if r else math.nan,
                         "best_wall_s": _f(r, "wall_s") if r else math.nan})
     return out
 
@@ -344,19 +438,23 @@ def cmd_report(args) -> int:
     series = json.loads(spath.read_text()) if spath.exists() else {}
     main_rows = [r for r in rows if r["group"] != "stability"]
     ok = [r for r in main_rows if r["status"] == "ok" and math.isfinite(_f(r, "err_mm_rms"))]
-    ref_id = add_numerical_error(rows, series)
+    ref_what = add_numerical_error(rows, series)
     front = pareto(ok)
     conv = convergence(rows, series)
-    conv["numerical_reference"] = ref_id
+    conv["numerical_reference"] = ref_what
+    num_recs = recommendations(rows, key="err_num")
     recs = recommendations(rows)
     broken = [r for r in rows if r["status"] != "ok"]
     summary = {"runs": len(rows), "ok": sum(r["status"] == "ok" for r in rows),
                "not_ok": len(broken), "pareto": [r["id"] for r in front],
                "convergence": conv, "recommendations": recs,
+               "recommendations_numerical": num_recs,
                "breakage": [{"id": r["id"], "status": r["status"], "t_reached": _f(r, "t_reached"),
-                             "cause": r["cause"]} for r in broken]}
+                             "why": classify(r), "cause": r["cause"]} for r in broken],
+               "runs_table": [{k: r.get(k, "") for k in FIELDS + ["err_num", "delay_T", "err_delayed"]}
+                              for r in rows]}
     SUMMARY.write_text(json.dumps(summary, indent=1, default=float))
-    md = markdown(rows, front, conv, recs, broken)
+    md = markdown(rows, front, conv, recs, broken, num_recs)
     REPORT.write_text(md)
     plot_pareto(main_rows, front, IMG / "sweep_pareto.png")
     plot_convergence(rows, series, conv, IMG / "sweep_convergence.png")
@@ -365,28 +463,40 @@ def cmd_report(args) -> int:
     return 0
 
 
-def markdown(rows, front, conv, recs, broken) -> str:
+def markdown(rows, front, conv, recs, broken, num_recs) -> str:
     L = []
-    L.append("**Recommendations** (2D dam break to the far-wall impact, CPU; error = RMS relative "
-             "surge-front error vs Martin & Moyce n^2 = 2):\n")
-    L.append("| for a front error of about | cheapest run that meets it (changes from the defaults) "
-             "| measured error (M&M / K&O) | distance from the finest run | cost: wall s, "
-             "particles x steps |")
-    L.append("| --- | --- | --- | --- | --- |")
-    for r in recs:
-        if r["met"]:
-            num = f"{100 * r['err_num']:.1f} %" if math.isfinite(r["err_num"]) else "-"
-            L.append(f"| {100 * r['target']:.0f} % | `{r['settings']}` | {100 * r['err']:.1f} % / "
-                     f"{100 * r['err_ko']:.1f} % | {num} | {r['wall_s']:.1f} s, "
-                     f"{r['particles']} x {r['steps']} |")
-        else:
-            L.append(f"| {100 * r['target']:.0f} % | not reached by any run; the best is "
-                     f"`{r['best_settings']}` | {100 * r['best_err']:.1f} % | | "
-                     f"{r['best_wall_s']:.1f} s |")
-    L.append("")
+
+    def rec_table(recs, what):
+        L.append(f"| for a {what} of about | cheapest run that meets it (changes from the defaults) "
+                 "| front error vs M&M / K&O | discretisation error | cost: wall s (particles x steps, "
+                 "PPE it./step) |")
+        L.append("| --- | --- | --- | --- | --- |")
+        for r in recs:
+            if r["met"]:
+                num = f"{100 * r['err_num']:.1f} %" if math.isfinite(r["err_num"]) else "-"
+                note = f" (after the impact: {r['note']})" if r.get("note") else ""
+                L.append(f"| {100 * r['target']:.0f} % | `{r['settings']}`{note} | {100 * r['err']:.1f} % / "
+                         f"{100 * r['err_ko']:.1f} % | {num} | {r['wall_s']:.1f} s ({r['particles']} x "
+                         f"{r['steps']}, {r['ppe_it']:.0f}) |")
+            else:
+                L.append(f"| {100 * r['target']:.0f} % | not reached by any run; the closest is "
+                         f"`{r['best_settings']}` at {100 * r['best_err']:.1f} % | | | "
+                         f"{r['best_wall_s']:.1f} s |")
+        L.append("")
+
+    excluded = sorted(k for k, v in stability_flags(rows).items() if v[0] == "exclude")
+    if excluded:
+        L.append("Settings left out of the recommendations because their variant broke after the "
+                 "impact (stability group): " + ", ".join(f"`{k}`" for k in excluded) + ".\n")
+    L.append("**Recommendations against the experiment** (2D dam break to the far-wall impact, CPU; "
+             "error = RMS relative surge-front error vs Martin & Moyce n^2 = 2):\n")
+    rec_table(recs, "front error vs Martin & Moyce")
+    L.append(f"**Recommendations against the converged model** (discretisation error = RMS relative "
+             f"distance of Z(T) from the {conv.get('numerical_reference')}):\n")
+    rec_table(num_recs, "discretisation error")
     L.append("**Convergence in l0** (default settings otherwise):\n")
     L.append("| l0 triplet (m) | RMS rel. change of Z(T) coarse -> mid | mid -> fine | observed "
-             "order p | Richardson-extrapolated front error vs M&M |")
+             "order p | Richardson-extrapolated front: error vs M&M |")
     L.append("| --- | --- | --- | --- | --- |")
     for t in conv["triplets"]:
         L.append(f"| {' / '.join(f'{x:g}' for x in t['l0'])} | {100 * t['diff_coarse']:.2f} % | "
@@ -394,27 +504,32 @@ def markdown(rows, front, conv, recs, broken) -> str:
     if conv["fit_vs_mm"]:
         f = conv["fit_vs_mm"]
         L.append(f"\nSlope of log(error vs M&M) against log(l0) over {len(f['points'])} resolutions: "
-                 f"{f['order']:.2f}.")
+                 f"{f['order']:.2f} (negative: the error against the experiment grows as l0 shrinks).")
     L.append("")
-    L.append("**All runs** (Pareto-optimal ones in bold):\n")
-    L.append(f"| id | group | status | front err M&M | K&O | H err | vs finest ({conv.get('numerical_reference')}) "
-             "| Z(T=1) | particles | steps | wall s | particle-steps/s | PPE it. mean | max Courant |")
-    L.append("|" + " --- |" * 14)
+    L.append("**All runs** (bold: on the Pareto front of front error vs M&M against wall time; "
+             "'delayed': RMS error after the best constant delay dT of the run, a diagnostic for "
+             "the finite gate release):\n")
+    L.append("| id | group | status | front err M&M | K&O | H err | discretisation err | delayed "
+             "(dT) | Z(T=1) | particles | steps | wall s | particle-steps/s | PPE it. mean | "
+             "max Courant |")
+    L.append("|" + " --- |" * 15)
     ids = {r["id"] for r in front}
     for r in rows:
         e = (lambda k: f"{100 * _f(r, k):.1f} %" if math.isfinite(_f(r, k)) else "-")
         name = f"**{r['id']}**" if r["id"] in ids else r["id"]
         status = r["status"] if r["status"] == "ok" else f"{r['status']} at t = {_f(r, 't_reached'):.3f} s"
+        delayed = f"{e('err_delayed')} ({r['delay_T']})" if r.get("delay_T") else "-"
         L.append(f"| {name} | {r['group']} | {status} | {e('err_mm_rms')} | {e('err_ko_rms')} | "
-                 f"{e('err_h_rms')} | {e('err_num')} | {r['Z_T1'][:5] or '-'} | {r['particles']} | {r['steps']} | "
-                 f"{_f(r, 'wall_s'):.1f} | {_f(r, 'particle_steps_per_s'):.3g} | {r['ppe_it_mean']} | "
-                 f"{r['max_courant']} |")
+                 f"{e('err_h_rms')} | {e('err_num')} | {delayed} | {r['Z_T1'][:5] or '-'} | "
+                 f"{r['particles']} | {r['steps']} | {_f(r, 'wall_s'):.1f} | "
+                 f"{_f(r, 'particle_steps_per_s'):.3g} | {r['ppe_it_mean']} | {r['max_courant']} |")
     if broken:
         L.append("\n**Where it breaks:**\n")
-        L.append("| id | status | t (s) | cause |")
-        L.append("| --- | --- | --- | --- |")
+        L.append("| id | status | t (s) | why | engine message |")
+        L.append("| --- | --- | --- | --- | --- |")
         for r in broken:
-            L.append(f"| {r['id']} | {r['status']} | {_f(r, 't_reached'):.3f} | {r['cause'][:300]} |")
+            msg = r["cause"].split("; likely cause")[0][:200]
+            L.append(f"| {r['id']} | {r['status']} | {_f(r, 't_reached'):.3f} | {classify(r)} | {msg} |")
     return "\n".join(L) + "\n"
 
 
@@ -444,19 +559,20 @@ def plot_pareto(rows, front, path: Path) -> None:
         ax.step(xs, ys, where="post", color="k", lw=1, zorder=2, label="Pareto front")
         for r, x, y in zip(front, xs, ys):
             ax.annotate(r["id"], (x, y), fontsize=6, xytext=(4, 3), textcoords="offset points")
-    top = max([100 * _f(r, "err_mm_rms") for r in ok] + [10]) * 1.15
+    top = max([100 * _f(r, "err_mm_rms") for r in ok] + [10]) * 1.1
     for r in bad:
         x = max(_f(r, "wall_s"), 0.05)
         ax.scatter([x], [top], marker="x", color="C3", zorder=3)
-        ax.annotate(f"{r['id']} ({r['status']} t={_f(r, 't_reached'):.2f}s)", (x, top), fontsize=6,
-                    rotation=60, xytext=(0, 4), textcoords="offset points")
+        ax.annotate(f"{r['id']}: {r['status']} at t = {_f(r, 't_reached'):.2f} s", (x, top),
+                    fontsize=6, rotation=90, xytext=(-2, 5), textcoords="offset points",
+                    va="bottom", ha="center")
     for t in (2, 5, 10):
         ax.axhline(t, color="0.7", lw=0.7, ls="--")
     ax.set_xscale("log")
     ax.set(xlabel="wall time to the far-wall impact [s] (CPU, stepping only)",
            ylabel="surge-front RMS relative error vs Martin & Moyce [%]",
-           title="2D dam break: accuracy vs cost (x at the top: unstable / not finished)")
-    ax.set_ylim(0, top * 1.25)
+           title="2D dam break: error vs Martin & Moyce against cost (x: did not finish)")
+    ax.set_ylim(0, top * 1.55)
     ax.legend(fontsize=7, ncol=2, loc="upper right")
     num = [r for r in ok if math.isfinite(_f(r, "err_num")) and _f(r, "err_num") > 0]
     for g, (c, mk) in GROUP_STYLE.items():
@@ -473,8 +589,8 @@ def plot_pareto(rows, front, path: Path) -> None:
                          xytext=(4, 3), textcoords="offset points")
     axn.set_xscale("log")
     axn.set_yscale("log")
-    axn.set(xlabel="wall time [s]", ylabel="RMS relative distance of Z(T) from the finest run [%]",
-            title="numerical error (vs the finest-resolution run), Pareto front")
+    axn.set(xlabel="wall time [s]", ylabel="discretisation error of Z(T) [%]",
+            title="distance from the converged model (Richardson, l0 -> 0), Pareto front")
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
@@ -500,13 +616,21 @@ def plot_convergence(rows, series, conv, path: Path) -> None:
     ax1.set(xlabel=r"$T = t\sqrt{2g/a}$", ylabel=r"$Z = x_{front}/a$", xlim=(0, 3.4), ylim=(1, 4.2),
             title="surge front at each resolution")
     ax1.legend(fontsize=7)
-    l0s = [float(r["l0"]) for r in res_rows]
-    ax2.loglog(l0s, [100 * _f(r, "err_mm_rms") for r in res_rows], "o-", label="RMS error vs M&M")
-    ax2.loglog(l0s, [100 * _f(r, "err_ko_rms") for r in res_rows], "s-", label="RMS error vs K&O")
+    l0s = np.array([float(r["l0"]) for r in res_rows])
+    ax2.loglog(l0s, [100 * _f(r, "err_mm_rms") for r in res_rows], "o-", label="front error vs Martin & Moyce")
+    ax2.loglog(l0s, [100 * _f(r, "err_ko_rms") for r in res_rows], "s-", label="front error vs Koshizuka & Oka")
+    ax2.loglog(l0s, [100 * _f(r, "err_num") for r in res_rows], "D-", color="k",
+               label="discretisation error (vs Richardson l0 -> 0)")
     for t in conv["triplets"]:
-        ax2.loglog(t["l0"][:2], [100 * t["diff_coarse"], 100 * t["diff_fine"]], "k.:", lw=0.8)
-    ax2.plot([], [], "k.:", label="RMS change on halving l0 (self-convergence)")
-    ax2.set(xlabel="l0 [m]", ylabel="[%]", title="error and self-convergence in l0")
+        ax2.loglog(t["l0"][:2], [100 * t["diff_coarse"], 100 * t["diff_fine"]], "^:", color="0.5", lw=0.8)
+    ax2.plot([], [], "^:", color="0.5", label="RMS change of Z(T) from l0 to l0/2")
+    ref = l0s[l0s <= 0.0101]
+    if ref.size:
+        ax2.loglog(ref, 100 * 0.04 * ref / ref.max(), "--", color="0.7", lw=0.8, label="slope 1")
+    ax2.set_xticks(l0s)
+    ax2.set_xticklabels([f"{x:g}" for x in l0s], rotation=45, fontsize=7)
+    ax2.minorticks_off()
+    ax2.set(xlabel="l0 [m]", ylabel="RMS relative [%]", title="error against data, and convergence in l0")
     ax2.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
