@@ -76,14 +76,17 @@ def test_cell_ordered_kernels_match_plain_kernels(device, layout):
     a1, b1 = ppe.to_scipy()
     d1 = ppe.inv_diag.numpy().copy()
     params = wp.array([dt, 1.0 / (dt * dt)], dtype=wp.float64, device=device)
-    ppe.inv_diag.zero_()
-    ppe.assemble_into(k, sim.grid.id, m.n_total, x, st.velocities, n_a, f_a, sim._rho_ppe,
-                      params, **kw)
-    a2, b2 = ppe.to_scipy()
-    assert ppe.overflow.numpy()[0] == 0
-    assert (a1 != a2).nnz == 0
-    np.testing.assert_array_equal(b1, b2)
-    np.testing.assert_array_equal(d1, ppe.inv_diag.numpy())
+    for cell_order in (True, False):
+        ppe.assemble_cell_order = cell_order
+        ppe.inv_diag.zero_()
+        ppe.matrix.values.zero_()
+        ppe.assemble_into(k, sim.grid.id, m.n_total, x, st.velocities, n_a, f_a, sim._rho_ppe,
+                          params, **kw)
+        a2, b2 = ppe.to_scipy()
+        assert ppe.overflow.numpy()[0] == 0
+        assert (a1 != a2).nnz == 0
+        np.testing.assert_array_equal(b1, b2)
+        np.testing.assert_array_equal(d1, ppe.inv_diag.numpy())
     np.testing.assert_array_equal(d1, (1.0 / a1.diagonal()).astype(d1.dtype))
 
 

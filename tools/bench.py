@@ -133,6 +133,8 @@ def bench_one(args) -> dict:
     graph = {"auto": None, "on": True, "off": False}[args.graph]
     sim = Simulation(scene, device, graph=graph, grid_cell=args.grid_cell,
                      spmv_tile=args.spmv_tile, ppe_layout=args.layout)
+    if args.assembly_order is not None:
+        sim.ppe.assemble_cell_order = args.assembly_order == "cells"
     setup_s = time.perf_counter() - t0
     m = sim.model
 
@@ -190,6 +192,7 @@ def bench_one(args) -> dict:
         "total": m.n_total,
         "precision": sim.scalar.__name__, "solver": sim.solver, "graph": sim.use_graph,
         "grid_cell": args.grid_cell, "spmv_tile": args.spmv_tile, "ppe_layout": sim.ppe.layout,
+        "assembly_order": "cells" if sim.ppe.assemble_cell_order else "rows",
         "ppe_tolerance": scene.numerics.ppe_tolerance,
         "setup_s": setup_s, "warmup_steps": args.warmup, "warmup_s": warmup_s,
         "steps": args.steps, "wall_s": wall, "ms_per_step": wall / args.steps * 1e3,
@@ -328,6 +331,8 @@ def main(argv=None) -> int:
     p.add_argument("--spmv-tile", type=int, default=0)
     p.add_argument("--layout", choices=("bsr", "sell"), default=None,
                    help="PPE matrix layout (default: sell on CUDA, bsr on the CPU)")
+    p.add_argument("--assembly-order", choices=("cells", "rows"), default=None,
+                   help="thread order of the PPE assembly (default: rows for sell, cells for bsr)")
     p.add_argument("--sph", action="store_true", help="also run Warp's SPH example")
     p.add_argument("--sph-particles", type=float, default=None)
     p.add_argument("--sph-frames", type=int, default=2)

@@ -467,15 +467,20 @@ def make_kernels(kernel_name: str, scalar) -> SimpleNamespace:
         free_surface: wp.array(dtype=wp.int32), rho: wp.array(dtype=scalar), n_pressure: int,
         re: scalar, lap_coef: scalar, n0: scalar, params: wp.array(dtype=wp.float64),
         compressibility: scalar, density_weight: scalar, divergence_weight: scalar, re_div: scalar,
-        div_coef: scalar, row_capacity: int, sliced: int, columns: wp.array(dtype=int),
-        values: wp.array(dtype=scalar), row_counts: wp.array(dtype=int), rhs: wp.array(dtype=scalar),
+        div_coef: scalar, row_capacity: int, sliced: int, cell_order: int,
+        columns: wp.array(dtype=int), values: wp.array(dtype=scalar),
+        row_counts: wp.array(dtype=int), rhs: wp.array(dtype=scalar),
         inv_diag: wp.array(dtype=scalar), overflow: wp.array(dtype=int),
     ):
         """assemble_ppe, plus the Jacobi preconditioner 1/A_ii; only an overflowing row touches
-        the ``overflow`` counter (no atomic per row)."""
-        i = cell_ordered(grid, wp.tid(), n_pressure)
-        if i < 0:
-            return
+        the ``overflow`` counter (no atomic per row). With ``cell_order`` the threads take the
+        grid's points in cell order (launch over all points), else thread i builds row i (launch
+        over the rows: a warp then writes one SELL slice, 32 consecutive addresses per slot)."""
+        i = wp.tid()
+        if cell_order != 0:
+            i = cell_ordered(grid, i, n_pressure)
+            if i < 0:
+                return
         base = row_base(i, row_capacity, sliced)
         stride = int(1)
         if sliced != 0:

@@ -112,6 +112,9 @@ class PressureSystem:
         if self.layout not in LAYOUTS:
             raise ValueError(f"unknown PPE matrix layout {layout!r}; use one of {LAYOUTS}")
         self.sliced = 1 if self.layout == "sell" else 0
+        # thread order of the stepper's assembly: cell order (coherent neighbour walks) suits the
+        # row-major BSR layout; thread i = row i keeps the SELL layout's writes coalesced
+        self.assemble_cell_order = self.layout == "bsr"
         # the SELL product (any weight function's kernel set has the same sell_mv)
         self._sell_mv = make_kernels("shakibaeinia_jin", scalar).sell_mv
         self.rhs = wp.zeros(self.n_rows, dtype=scalar, device=self.device)
@@ -191,16 +194,18 @@ class PressureSystem:
     def assemble_into(self, kernels, grid, n_points, x, v, n, free_surface, rho, params, *, n0,
                       lap_coef, re, compressibility, density_weight=1.0, divergence_weight=0.0,
                       re_div=0.0, div_coef=0.0) -> None:
-        """The stepper's assembly: cell-ordered threads over the grid's ``n_points`` points, 1/dt^2
-        from the device array ``params``, no host read. A row longer than the capacity is
+        """The stepper's assembly: 1/dt^2 from the device array ``params``, no host read; threads
+        in cell order over the grid's ``n_points`` points or one per row (``assemble_cell_order``). A row longer than the capacity is
         truncated and its length lands in ``self.overflow`` (zeroed here): the caller must check
         it before trusting the solution and then call :meth:`grow` and assemble again."""
         s = self.scalar
         self.overflow.zero_()
-        wp.launch(kernels.assemble_ppe_cells, dim=n_points, device=self.device,
+        cell_order = 1 if self.assemble_cell_order else 0
+        wp.launch(kernels.assemble_ppe_cells, dim=n_points if cell_order else self.n_rows,
+                  device=self.device,
                   inputs=[grid, x, v, n, free_surface, rho, self.n_rows, s(re), s(lap_coef), s(n0),
                           params, s(compressibility), s(density_weight), s(divergence_weight),
-                          s(re_div), s(div_coef), self.row_capacity, self.sliced],
+                          s(re_div), s(div_coef), self.row_capacity, self.sliced, cell_order],
                   outputs=[self.matrix.columns, self.matrix.values, self.matrix.row_counts,
                            self.rhs, self.inv_diag, self.overflow])
 
