@@ -237,7 +237,7 @@ def report(results_dir: Path) -> str:
 
 # ---------------------------------------------------------------------- main
 def _tag(overrides) -> str:
-    text = "_".join(o.split(".")[-1] for o in overrides)
+    text = "_".join(o.split("=", 1)[0].split(".")[-1] + "=" + o.split("=", 1)[-1] for o in overrides)
     return re.sub(r"[^A-Za-z0-9=.+-]+", "-", text)[:80]
 
 
