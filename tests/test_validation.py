@@ -92,7 +92,7 @@ def test_dambreak_front_at_T1_within_10_percent_of_martin_moyce(dambreak_2d):
 
 @pytest.mark.xfail(strict=True, reason=(
     "known miss: surge-front RMS relative error vs Martin & Moyce is 6.8 % at the default "
-    "settings (target 5 %); the early points T < 2 carry it (+12 to +16 %), see README validation"))
+    "settings (target 5 %); the early points T < 2 carry it (+7 to +16 %), see README validation"))
 def test_dambreak_front_rms_below_5_percent_target(dambreak_2d):
     assert dambreak_2d.metrics["front_mm_rms"] < 0.05
 
