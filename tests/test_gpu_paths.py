@@ -212,7 +212,7 @@ def test_float32_and_float64_runs_agree(device):
     nf = d.model.n_fluid
     # then after 30 steps (t = 12 ms, the column has started to fall) the particles agree far
     # below a particle spacing and the pressure field to 1e-4 of rho g H (measured on the CPU:
-    # 5e-5 l0, 6e-6 rho g H, 2e-5 of the largest speed)
+    # 4e-5 l0, 6e-6 rho g H, 3e-5 of the largest speed)
     dx = np.abs(a["positions"][:nf] - b["positions"][:nf]).max()
     assert dx <= 1e-3 * d.model.l0
     pscale = 1000.0 * 9.81 * 0.3

@@ -3,6 +3,7 @@
     python tools/bench.py --device cuda:0 --particles 1000000           # 3D dam break, ~1e6 fluid
     python tools/bench.py --device cpu --dim 2 --particles 450          # the 2D dam break
     python tools/bench.py --device cuda:0 --particles 1e4 1e5 1e6 4e6 --sph --json results/x.json
+    python tools/bench.py --plot docs/img --gpu-json results/bench_cuda_*.json --cpu-json ...
 
 The scene is ``scenarios/dambreak.py`` with l0 chosen so that the water column holds about the
 requested number of fluid particles (column, tank and their aspect unchanged: 0.15 x 0.15 x 0.3 m
@@ -310,6 +311,92 @@ def print_table(rows: list[dict]) -> None:
                   f"{s['particle_steps_per_s']:.3g} particle-steps/s")
 
 
+def _series(paths, dim=None):
+    rows = []
+    for path in paths:
+        for r in json.loads(Path(path).read_text())["results"]:
+            if "error" not in r and (dim is None or r["dim"] == dim):
+                rows.append(r)
+    return sorted(rows, key=lambda r: r["fluid"])
+
+
+def plot(out_dir: str, gpu: list, cpu: list, gpu_baseline: list | None = None) -> list[str]:
+    """Throughput, memory and stage-time figures from benchmark JSON files."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    g3, g2, c3, c2 = _series(gpu, 3), _series(gpu, 2), _series(cpu, 3), _series(cpu, 2)
+    base = _series(gpu_baseline, 3) if gpu_baseline else []
+    gname = g3[0]["device_name"] if g3 else "GPU"
+    written = []
+
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for rows, label, style in ((g3, f"3D, {gname}", "o-"), (g2, f"2D, {gname}", "s-"),
+                               (base, f"3D, {gname}, padded-CSR PPE (first version)", "o:"),
+                               (c3, "3D, CPU (2 cores)", "^-"), (c2, "2D, CPU (2 cores)", "v-")):
+        if rows:
+            ax.plot([r["fluid"] for r in rows], [r["particle_steps_per_s"] for r in rows], style,
+                    label=label)
+    sph = [r["sph"] for r in g3 if "sph" in r]
+    if sph:
+        ax.plot([s["particles"] for s in sph], [s["particle_steps_per_s"] for s in sph], "x--",
+                label=f"Warp SPH example (explicit), {gname}")
+    ax.axhline(3e7, color="grey", lw=0.8, ls="--")
+    ax.text(1.2e3, 3.3e7, "target 3e7 at 1e6", color="grey", fontsize=8)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("fluid particles")
+    ax.set_ylabel("fluid particle-steps per second")
+    ax.set_title("MPS dam break: throughput (PPE tol 1e-6)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "bench_throughput.png", dpi=120)
+    written.append(str(out / "bench_throughput.png"))
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for rows, label, style in ((g3, f"3D, {gname}: CUDA memory-pool peak", "o-"),
+                               (g2, f"2D, {gname}: CUDA memory-pool peak", "s-"),
+                               (c3, "3D, CPU: growth of peak RSS", "^-")):
+        if rows:
+            ax.plot([r["total"] for r in rows], [r["bytes_per_particle"] for r in rows], style,
+                    label=label)
+    ax.set_xscale("log")
+    ax.set_xlabel("particles (fluid + wall + dummy)")
+    ax.set_ylabel("peak memory per particle [bytes]")
+    ax.set_title("Peak memory per particle (the PPE matrix dominates: ~1.5 kB per PPE row)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "bench_memory.png", dpi=120)
+    written.append(str(out / "bench_memory.png"))
+    plt.close(fig)
+
+    if g3:
+        fig, ax = plt.subplots(figsize=(8.5, 4.5))
+        names = [k for k in STAGE_ORDER if any(k in r["stages_ms"] for r in g3)]
+        labels = [f"{r['fluid']:.0e}" for r in g3]
+        bottom = [0.0] * len(g3)
+        for k in names:
+            share = [100 * r["stages_ms"].get(k, 0.0) / sum(r["stages_ms"].values()) for r in g3]
+            ax.bar(labels, share, bottom=bottom, label=k)
+            bottom = [b + v for b, v in zip(bottom, share)]
+        ax.set_xlabel("fluid particles (3D)")
+        ax.set_ylabel("share of the step [%]")
+        ax.set_title(f"Where the time goes ({gname}, stage timers)")
+        ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
+        fig.tight_layout()
+        fig.savefig(out / "bench_stages.png", dpi=120)
+        written.append(str(out / "bench_stages.png"))
+        plt.close(fig)
+    return written
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0],
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -339,7 +426,16 @@ def main(argv=None) -> int:
     p.add_argument("--no-copy-bw", action="store_true")
     p.add_argument("--json", default=None, help="write the results here")
     p.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
+    p.add_argument("--plot", metavar="DIR", default=None,
+                   help="only draw docs figures into DIR from --gpu-json / --cpu-json files")
+    p.add_argument("--gpu-json", nargs="*", default=[])
+    p.add_argument("--cpu-json", nargs="*", default=[])
+    p.add_argument("--baseline-json", nargs="*", default=[])
     args = p.parse_args(argv)
+    if args.plot:
+        for path in plot(args.plot, args.gpu_json, args.cpu_json, args.baseline_json):
+            print(path)
+        return 0
     if args.timed_steps is None:
         args.timed_steps = args.steps
 
