@@ -25,7 +25,8 @@ examples:
 --set takes dotted keys of the Scene: t_end, numerics.<key> (l0, re_number_density,
 re_gradient, re_laplacian, kernel, beta, dt, dt_max, courant, viscous_number, ppe_solver,
 ppe_tolerance, ppe_max_iterations, precision, collision_distance, restitution,
-clamp_negative_pressure, compressibility, max_speed), physics.<key> (gravity, viscosity,
+clamp_negative_pressure, wall_containment, compressibility, max_speed, source_term,
+source_relaxation), physics.<key> (gravity, viscosity,
 collision), blocks.<i>.<key>, tank.<key>, phases.<i>.<key>. Values are Python literals.
 
 exit status: 0 finished, 1 an output could not be written mid-run (what was written stays valid),
@@ -110,6 +111,10 @@ def summary(sim, wall: float) -> str:
         f"throughput       {psteps:.4g} particle-steps/s (fluid particles x steps / wall time)",
         f"PPE iterations   {mean_it:.1f} mean, {r.ppe_iterations_max} max per step "
         f"(tolerance {sim.scene.numerics.ppe_tolerance:g})",
+        f"guard rails      {r.courant_retries} step(s) redone for Courant overshoot; "
+        f"{r.containment_corrections} particle-step(s) put back inside the tank"
+        + (" (walls alone did not hold the liquid: see README, Known weaknesses)"
+           if r.containment_corrections else ""),
     ]
     return "\n".join(lines)
 

@@ -83,6 +83,7 @@ class Numerics:
     precision: str = "auto"  # "float32", "float64", "auto" (float32 on CUDA, float64 on CPU)
     collision_distance: float = 0.5  # x l0, Koshizuka et al. 1998 collision model; 0 disables
     restitution: float = 0.2  # coefficient of restitution of the collision model
+    wall_containment: bool = True  # put fluid centres found beyond a tank face back (counted)
     clamp_negative_pressure: bool = True  # p = max(p, 0) after the solve (MPS practice)
     compressibility: float = 0.45e-9  # 1/Pa, adds rho*kappa/dt^2 to the PPE diagonal (water)
     max_speed: float | None = None  # m/s, runaway guard; None = 10 sqrt(2 g H)
@@ -262,8 +263,9 @@ def _validate_scene(s: Scene) -> None:
     _check_number(n.restitution, "numerics.restitution", nonnegative=True)
     if n.restitution > 1.0:
         _fail("numerics.restitution", f"must be <= 1, got {n.restitution}", "use 0.2")
-    if not isinstance(n.clamp_negative_pressure, bool):
-        _fail("numerics.clamp_negative_pressure", "must be True or False", "give a bool")
+    for b in ("clamp_negative_pressure", "wall_containment"):
+        if not isinstance(getattr(n, b), bool):
+            _fail(f"numerics.{b}", "must be True or False", "give a bool")
     _check_number(n.compressibility, "numerics.compressibility", nonnegative=True)
     if n.max_speed is not None:
         _check_number(n.max_speed, "numerics.max_speed", positive=True)

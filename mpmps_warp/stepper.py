@@ -44,6 +44,7 @@ import warp as wp
 from .errors import SimulationError
 from .geometry import build_particles
 from .kernels import mps as _mps
+from .kernels.boundary import make_containment_kernel
 from .kernels.mps import make_kernels
 from .model import Model, build_model
 from .scene import Scene
@@ -65,6 +66,8 @@ class StepInfo:
     ppe: SolveInfo
     free_surface_count: int
     wall_time: float  # s spent in this step
+    contained: int = 0  # fluid particles the containment stage put back inside the tank
+    retries: int = 0  # times the step was redone with a smaller dt (Courant overshoot)
 
 
 @dataclass
@@ -76,6 +79,8 @@ class RunStats:
     max_courant: float = 0.0
     dt_min: float = math.inf
     dt_max: float = 0.0
+    containment_corrections: int = 0  # particle-steps put back inside the tank
+    courant_retries: int = 0  # steps redone with a smaller dt
     history: list = field(default_factory=list)
 
 
@@ -183,6 +188,12 @@ class Simulation:
         self._last_speed_dev = wp.zeros(1, dtype=wp.float64, device=dev)
         self._free_surface_count = wp.zeros(1, dtype=int, device=dev)
         self._report = wp.zeros(_mps.REPORT_SIZE, dtype=wp.float64, device=dev)
+        self._contained = wp.zeros(1, dtype=int, device=dev)
+        self._contain = (make_containment_kernel(self.scalar) if num.wall_containment else None)
+        t = scene.tank
+        inner = np.zeros((2, 3))
+        inner[0, : m.dim], inner[1, : m.dim] = t.lower, t.upper
+        self._tank_lower, self._tank_upper = self.vec(*inner[0]), self.vec(*inner[1])
         self._no_iterations = wp.zeros(1, dtype=int, device=dev)
         self._no_residual = wp.zeros(1, dtype=self.scalar, device=dev)
         # start-of-step copies, to redo a step whose PPE rows overflowed the capacity
@@ -221,7 +232,10 @@ class Simulation:
         names += ["number density + free surface", "PPE assembly", f"PPE solve ({self.solver})"]
         if self.scene.numerics.clamp_negative_pressure:
             names.append("clamp negative pressure")
-        names += ["pressure gradient correction", "diagnostics"]
+        names.append("pressure gradient correction")
+        if self.scene.numerics.wall_containment:
+            names.append("tank containment")
+        names.append("diagnostics")
         return names
 
     def _grid_dims(self):
@@ -371,6 +385,13 @@ class Simulation:
                               self._phase_density, m.n_pressure, s(m.re_gradient),
                               s(m.gradient_coefficient), params],
                       outputs=[st.positions, st.velocities])
+        self._contained.zero_()
+        if self._contain is not None:
+            with stage("containment"):
+                wp.launch(self._contain, dim=nf, device=dev,
+                          inputs=[st.positions, st.velocities, self._tank_lower,
+                                  self._tank_upper, m.dim - 1, s(num.restitution)],
+                          outputs=[self._contained])
 
         # 6. diagnostics, packed into one array for the read-back
         with stage("diagnostics + read-back"):
@@ -385,7 +406,7 @@ class Simulation:
                 iters, rnorm2, atol2 = self._no_iterations, self._no_residual, self._no_residual
             wp.launch(k.report, dim=1, device=dev,
                       inputs=[self._speed2, self._counts, params, self._free_surface_count,
-                              self.ppe.overflow, iters, rnorm2, atol2],
+                              self.ppe.overflow, iters, rnorm2, atol2, self._contained],
                       outputs=[self._last_speed_dev, self._report])
         return info
 
@@ -407,12 +428,18 @@ class Simulation:
         wp.copy(st.velocities, self._backup_v, count=nf)
         wp.copy(st.pressure, self._backup_p)
         self._upload_last_speed()
-        self.ppe.grow(longest)
+        if longest > self.ppe.row_capacity:
+            self.ppe.grow(longest)
 
     def step(self) -> StepInfo:
         t0 = _time.perf_counter()
         m, st, num = self.model, self.state, self.scene.numerics
-        for _ in range(4):
+        retries = 0
+        # With Courant-limited steps the speed after a step can exceed the speed the step was
+        # sized with (impacts, collapse); a step that overshoots the limit twice over is redone
+        # with the speed it reached.
+        overshoot = min(1.0, 2.0 * num.courant)
+        for _ in range(8):
             if self.use_graph and self._timers is None:
                 self._launch_graph()
                 info = None
@@ -421,9 +448,18 @@ class Simulation:
             with self._stage("diagnostics + read-back"):
                 report = self._report.numpy()
             longest = int(report[_mps.REPORT_OVERFLOW])
-            if longest <= self.ppe.row_capacity:
+            if longest > self.ppe.row_capacity:
+                self._undo_step(longest)
+                continue
+            speed = math.sqrt(max(float(report[_mps.REPORT_SPEED2]), 0.0))
+            dt_taken = float(report[_mps.REPORT_DT])
+            redo = (num.dt is None and retries < 3 and math.isfinite(speed)
+                    and dt_taken * speed / m.l0 > overshoot and speed > self._last_speed)
+            if not redo:
                 break
-            self._undo_step(longest)
+            retries += 1
+            self._last_speed = speed
+            self._undo_step(0)
         else:
             raise RuntimeError(f"PPE row capacity could not be grown to {longest}")
         if info is None:
@@ -444,8 +480,12 @@ class Simulation:
 
         wall = _time.perf_counter() - t0
         surface = int(report[_mps.REPORT_FREE_SURFACE])
+        contained = int(report[_mps.REPORT_CONTAINED])
         self._account(dt, courant, info, wall)
-        return StepInfo(st.step, st.time, dt, courant, speed, info, surface, wall)
+        self.stats.containment_corrections += contained
+        self.stats.courant_retries += retries
+        return StepInfo(st.step, st.time, dt, courant, speed, info, surface, wall, contained,
+                        retries)
 
     def _account(self, dt, courant, info, wall):
         r = self.stats
@@ -523,10 +563,18 @@ class Simulation:
             error = exc
             raise
         finally:
+            # every observer gets to close its files, even if one before it fails
+            failure = None
             for o in observers:
                 finish = getattr(o, "on_finish", None)
-                if finish is not None:
+                if finish is None:
+                    continue
+                try:
                     finish(self, error)
+                except Exception as exc:  # noqa: BLE001 - re-raised below
+                    failure = failure or exc
+            if failure is not None and error is None:
+                raise failure
         return self.stats
 
     # ------------------------------------------------------------------ checkpoint support

@@ -56,7 +56,8 @@ REPORT_OVERFLOW = 5  # longest PPE row if some row exceeded the capacity, else 0
 REPORT_ITERATIONS = 6  # PPE iterations (device-side CG)
 REPORT_RNORM2 = 7  # ||r||^2 of the device-side CG
 REPORT_ATOL2 = 8  # (tol ||b||)^2 of the device-side CG
-REPORT_SIZE = 9
+REPORT_CONTAINED = 9  # fluid particles put back inside the tank by the containment stage
+REPORT_SIZE = 10
 
 
 @functools.lru_cache(maxsize=None)
@@ -512,6 +513,7 @@ def make_kernels(kernel_name: str, scalar) -> SimpleNamespace:
         params: wp.array(dtype=wp.float64), free_surface_count: wp.array(dtype=int),
         overflow: wp.array(dtype=int), cg_iterations: wp.array(dtype=int),
         cg_rnorm2: wp.array(dtype=scalar), cg_atol2: wp.array(dtype=scalar),
+        contained: wp.array(dtype=int),
         last_speed: wp.array(dtype=wp.float64), out: wp.array(dtype=wp.float64),
     ):
         """Pack the step's diagnostics into one float64 array (one read-back) and keep |u|max on
@@ -526,6 +528,7 @@ def make_kernels(kernel_name: str, scalar) -> SimpleNamespace:
         out[6] = wp.float64(cg_iterations[0])
         out[7] = wp.float64(cg_rnorm2[0])
         out[8] = wp.float64(cg_atol2[0])
+        out[9] = wp.float64(contained[0])
         last_speed[0] = wp.sqrt(wp.max(s2, wp.float64(0.0)))
 
     @wp.kernel(module="unique")
