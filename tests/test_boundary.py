@@ -47,3 +47,60 @@ def test_the_open_top_is_not_a_wall_2d():
     np.testing.assert_allclose(x2[0], x[0])  # above the rim: free
     np.testing.assert_allclose(x2[1], [0.0, 0.1, 0.0])
     np.testing.assert_allclose(v2[1], [0.2, 0.0, 0.0])
+
+
+# --- in a run ----------------------------------------------------------------------------------
+import pytest  # noqa: E402
+
+from mpmps_warp import FluidBlock, Numerics, Phase, Scene, Tank  # noqa: E402
+from mpmps_warp.stepper import Simulation  # noqa: E402
+
+
+def _small_tank(containment: bool) -> Scene:
+    return Scene(
+        name="splash", dim=2,
+        phases=[Phase("water", "liquid", 1000.0, 1e-6), Phase("wall", "solid", 1000.0)],
+        blocks=[FluidBlock("water", (0.0, 0.0), (0.06, 0.1))],
+        tank=Tank((0.0, 0.0), (0.2, 0.2)), t_end=0.02,
+        numerics=Numerics(l0=0.01, wall_containment=containment),
+    )
+
+
+def test_containment_is_a_stage_whose_corrections_reach_the_summary():
+    sim = Simulation(_small_tank(True), "cpu")
+    assert "tank containment" in sim.stages
+    infos = [sim.step() for _ in range(20)]
+    x = sim.fluid_positions()
+    assert (x[:, 0] >= 0.0).all() and (x[:, 0] <= 0.2).all() and (x[:, 1] >= 0.0).all()
+    assert sum(i.contained for i in infos) == sim.stats.containment_corrections
+
+
+def test_without_containment_the_stage_does_not_exist_and_results_are_unchanged():
+    on, off = Simulation(_small_tank(True), "cpu"), Simulation(_small_tank(False), "cpu")
+    assert "tank containment" not in off.stages
+    for _ in range(20):
+        a, b = on.step(), off.step()
+    # nothing penetrated in this gentle collapse, so the stage changed nothing, bitwise
+    assert on.stats.containment_corrections == 0
+    np.testing.assert_array_equal(on.fluid_positions(), off.fluid_positions())
+
+
+def test_every_observer_is_finished_even_if_one_fails():
+    sim = Simulation(_small_tank(True), "cpu")
+    finished = []
+
+    class Bad:
+        def on_step(self, sim, info):
+            pass
+
+        def on_finish(self, sim, error):
+            finished.append("bad")
+            raise OSError("disk full")
+
+    class Good(Bad):
+        def on_finish(self, sim, error):
+            finished.append("good")
+
+    with pytest.raises(OSError, match="disk full"):
+        sim.run(observers=[Bad(), Good()], max_steps=2)
+    assert finished == ["bad", "good"]
