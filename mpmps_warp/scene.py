@@ -80,7 +80,7 @@ class Numerics:
     ppe_solver: str = "auto"  # "warp" (warp.optim.linear.cg), "scipy", "auto"
     ppe_tolerance: float = 1e-6  # relative residual ||b - A p|| / ||b||
     ppe_max_iterations: int = 5000
-    precision: str = "auto"  # "float32", "float64", "auto" (float32 on CUDA, float64 on CPU)
+    precision: str = "auto"  # "float32" (faster on CUDA; use ppe_tolerance >= 1e-5), "float64", "auto" (= float64)
     collision_distance: float = 0.5  # x l0, Koshizuka et al. 1998 collision model; 0 disables
     restitution: float = 0.2  # coefficient of restitution of the collision model
     wall_containment: bool = True  # put fluid centres found beyond a tank face back (counted)

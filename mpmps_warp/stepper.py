@@ -85,8 +85,11 @@ class RunStats:
 
 
 def _precision(name: str, device) -> type:
+    """``auto`` is float64 on every device: on an H100 the float32 3D dam break with the default
+    PPE tolerance 1e-6 (below float32's residual floor, ~1e-4 true residual) threw a jet out of
+    the tank at t = 0.70 s, while float64 ran to t = 1 s (README, Performance)."""
     if name == "auto":
-        return wp.float32 if wp.get_device(device).is_cuda else wp.float64
+        return wp.float64
     return {"float32": wp.float32, "float64": wp.float64}[name]
 
 
