@@ -21,6 +21,7 @@ examples:
   python -m mpmps_warp scenarios/dambreak.py                       3D dam break to t = 1 s
   python -m mpmps_warp scenarios/dambreak.py --dim 2 --t-end 0.3   its 2D section
   python -m mpmps_warp scenarios/hydrostatic.py --set numerics.l0=0.005 --set numerics.courant=0.1
+  python -m mpmps_warp scenarios/dambreak_wet.py --dim 2 --param ratio=0.45   scenario keyword
 
 --set takes dotted keys of the Scene: t_end, numerics.<key> (l0, re_number_density,
 re_gradient, re_laplacian, kernel, beta, dt, dt_max, courant, viscous_number, ppe_solver,
@@ -48,6 +49,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="simulated end time in seconds (default: the scene's t_end)")
     p.add_argument("--dim", type=int, choices=(2, 3), default=None,
                    help="2D section or 3D variant, for scenarios whose scene() takes dim")
+    p.add_argument("--param", dest="params", action="append", default=[], metavar="NAME=VALUE",
+                   help="pass a keyword to the scenario's scene(), e.g. --param ratio=0.45 for "
+                        "scenarios/dambreak_wet.py (repeatable)")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a scene setting, e.g. --set numerics.l0=0.005 (repeatable)")
     p.add_argument("--max-steps", type=int, default=None, metavar="N",
@@ -128,7 +132,8 @@ def main(argv=None) -> int:
         wp.config.log_level = wp.LOG_INFO if args.debug else wp.LOG_ERROR
         from .scenario import load_scene
 
-        scene = load_scene(args.scenario, dim=args.dim, overrides=args.overrides)
+        scene = load_scene(args.scenario, dim=args.dim, overrides=args.overrides,
+                           params=args.params)
         if args.t_end is not None:
             if not (args.t_end > 0 and math.isfinite(args.t_end)):
                 raise ScenarioError(f"--t-end must be a positive time in seconds, got {args.t_end}",

@@ -1,7 +1,8 @@
 """Load a scenario file by path and build its Scene, with errors a user can act on.
 
 A scenario file is a short Python file that defines ``scene(...) -> Scene``. It may accept a
-``dim`` keyword (2 or 3) so one file serves the 3D case and its 2D section.
+``dim`` keyword (2 or 3) so one file serves the 3D case and its 2D section, and other keywords
+of its own (``--param ratio=0.45`` on the command line).
 """
 
 from __future__ import annotations
@@ -39,7 +40,24 @@ def _unexpected_keyword(exc: TypeError) -> ScenarioError | None:
     return None
 
 
-def load_scene(path: str | Path, dim: int | None = None, overrides=()) -> Scene:
+def _parse_params(assignments) -> dict:
+    from .scene import parse_value
+
+    params = {}
+    for a in assignments:
+        if "=" not in a:
+            raise ScenarioError(f"--param {a!r} has no '='", field="--param",
+                                fix="write --param ratio=0.45")
+        key, text = a.split("=", 1)
+        key = key.strip()
+        if not key.isidentifier():
+            raise ScenarioError(f"--param {key!r} is not a parameter name", field="--param",
+                                fix="give the name of an argument of the scenario's scene()")
+        params[key] = parse_value(text)
+    return params
+
+
+def load_scene(path: str | Path, dim: int | None = None, overrides=(), params=()) -> Scene:
     """Run the scenario file at ``path``, call its ``scene()``, apply ``--set`` overrides and
     validate. Every failure is a :class:`ScenarioError` naming the file and the fix."""
     path = Path(path)
@@ -73,13 +91,19 @@ def load_scene(path: str | Path, dim: int | None = None, overrides=()) -> Scene:
         if not callable(build):
             raise ScenarioError(f"scenario file {path} defines no scene() function",
                                 fix="define `def scene() -> Scene:` that returns the case")
-        kwargs = {}
+        kwargs = _parse_params(params)
+        accepted = inspect.signature(build).parameters
         if dim is not None:
-            params = inspect.signature(build).parameters
-            if "dim" not in params:
+            if "dim" not in accepted:
                 raise ScenarioError(f"scenario {path.name} has no 2D/3D variants (scene() takes "
                                     "no 'dim')", field="--dim", fix="drop --dim for this scenario")
             kwargs["dim"] = dim
+        takes_any = any(p.kind is inspect.Parameter.VAR_KEYWORD for p in accepted.values())
+        for key in kwargs:
+            if key not in accepted and not takes_any:
+                names = ", ".join(k for k in accepted) or "none"
+                raise ScenarioError(f"scenario {path.name} has no parameter {key!r}",
+                                    field="--param", fix=f"its scene() takes: {names}")
         try:
             scene = build(**kwargs)
         except ScenarioError:

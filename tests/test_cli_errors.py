@@ -136,3 +136,15 @@ def test_unstable_run_names_step_time_particles_and_cause(capsys):
     line = err.strip().splitlines()[-1]
     assert line.startswith("error: step ") and "t = " in line
     assert "particle(s)" in line and "numerics.dt" in line
+
+
+def test_scenario_parameters_reach_scene_and_unknown_ones_are_refused(capsys):
+    from mpmps_warp.scenario import load_scene
+
+    wet = str(ROOT / "scenarios" / "dambreak_wet.py")
+    a = load_scene(wet, dim=2, params=["ratio=0.1"])
+    b = load_scene(wet, dim=2, params=["ratio=0.45"])
+    depth = [max(blk.upper[-1] for blk in s.blocks[1:]) for s in (a, b)]
+    assert depth[1] > depth[0]  # the downstream layer follows the ratio
+    code, err = run_cli([wet, "--dim", "2", "--param", "rato=0.1"], capsys)
+    assert code == 2 and "no parameter 'rato'" in err and "ratio" in err
