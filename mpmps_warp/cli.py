@@ -109,8 +109,9 @@ def summary(sim, wall: float) -> str:
         f"PPE solver {sim.solver}",
         f"particles        {m.n_fluid} fluid, {m.n_wall} wall, {m.n_dummy} dummy "
         f"(l0 = {m.l0:g} m)",
-        f"simulated        t = {st.time:.6g} s in {r.steps} steps "
-        f"(dt {r.dt_min:.3g} .. {r.dt_max:.3g} s, max Courant {r.max_courant:.3f})",
+        (f"simulated        t = {st.time:.6g} s in {r.steps} steps "
+         f"(dt {r.dt_min:.3g} .. {r.dt_max:.3g} s, max Courant {r.max_courant:.3f})"
+         if r.steps else f"simulated        no step taken (t = {st.time:.6g} s already at t_end)"),
         f"wall time        {wall:.2f} s ({r.wall_time:.2f} s in steps)",
         f"throughput       {psteps:.4g} particle-steps/s (fluid particles x steps / wall time)",
         f"PPE iterations   {mean_it:.1f} mean, {r.ppe_iterations_max} max per step "
@@ -141,6 +142,8 @@ def main(argv=None) -> int:
             scene.t_end = args.t_end
         if args.max_steps is not None and args.max_steps < 1:
             raise ScenarioError("--max-steps must be >= 1", field="--max-steps", fix="e.g. 10")
+        for warning in scene.lattice_warnings():
+            print(f"warning: {warning}", file=sys.stderr)
         outputs.check_outputs(args)
         try:
             device = wp.get_device(args.device)

@@ -26,6 +26,7 @@ KERNELS = ("koshizuka_oka", "shakibaeinia_jin")
 PPE_SOLVERS = ("auto", "warp", "scipy")
 PRECISIONS = ("auto", "float32", "float64")
 SOURCE_TERMS = ("density", "mixed")
+MAX_PARTICLES = 1e8  # a scene estimated above this is refused before any allocation
 
 
 @dataclass
@@ -137,9 +138,25 @@ class Scene:
 
     @property
     def velocity_scale(self) -> float:
-        """sqrt(2 g H): the free-fall speed from the highest fluid (m/s)."""
+        """max(sqrt(2 g H), largest initial block speed): the flow's speed scale (m/s)."""
         g = math.sqrt(sum(c * c for c in self.gravity))
-        return math.sqrt(max(2.0 * g * self.fluid_height, 1e-12))
+        v0 = max((math.sqrt(sum(c * c for c in b.velocity)) for b in self.blocks
+                  if b.velocity is not None), default=0.0)
+        return max(math.sqrt(2.0 * g * self.fluid_height), v0, 1e-12)
+
+    def lattice_warnings(self) -> list[str]:
+        """Blocks whose extent is not a whole number of l0: they are filled with the nearest
+        number of layers, so the liquid's size differs from the one asked for."""
+        l0 = self.numerics.l0
+        out = []
+        for i, b in enumerate(self.blocks):
+            for a in range(self.dim):
+                ext = b.upper[a] - b.lower[a]
+                k = max(int(round(ext / l0)), 1)
+                if abs(ext / l0 - round(ext / l0)) > 1e-6:
+                    out.append(f"blocks[{i}]: extent {ext:g} m on axis {a} is not a multiple of "
+                               f"l0 = {l0:g} m; filled with {k} layers ({k * l0:g} m)")
+        return out
 
     def validate(self) -> Scene:
         _validate_scene(self)
@@ -184,7 +201,7 @@ def _check_choice(value, field_name: str, choices):
 def _validate_scene(s: Scene) -> None:
     if not isinstance(s.name, str) or not s.name:
         _fail("name", "must be a non-empty string", "give the scene a name")
-    if s.dim not in (2, 3) or isinstance(s.dim, bool):
+    if type(s.dim) is not int or s.dim not in (2, 3):
         _fail("dim", f"must be 2 or 3, got {s.dim!r}", "use dim=2 or dim=3")
     _check_number(s.t_end, "t_end", positive=True)
 
@@ -206,6 +223,11 @@ def _validate_scene(s: Scene) -> None:
     if gas:
         _fail("phases", f"gas phase {gas[0]!r}: the gas phase is not implemented in this version",
               "remove the gas phase (single-phase liquid scenes are supported)")
+    liquid_densities = {p.density for p in s.phases if p.kind == "liquid"}
+    if len(liquid_densities) > 1:
+        _fail("phases", f"liquids of different densities {sorted(liquid_densities)} need the "
+              "variable-density PPE, which is not implemented in this version",
+              "give every liquid phase the same density")
 
     # tank
     t = s.tank
@@ -274,6 +296,23 @@ def _validate_scene(s: Scene) -> None:
     if l0 > extent / 2:
         _fail("numerics.l0", f"l0 = {l0} m is larger than half the tank's smallest extent "
               f"({extent} m)", "reduce l0 (the paper uses 0.01 m)")
+    # the walls are a lattice of spacing l0 around the tank: each closed extent must hold a whole
+    # number of spacings, or wall particles end up too close or too far apart (pressure spikes,
+    # holes at the corners). The open top (last axis) may have any height.
+    for a in range(s.dim - 1):
+        ext = t.upper[a] - t.lower[a]
+        k = ext / l0
+        if abs(k - round(k)) > 1e-6 * max(k, 1.0):
+            _fail("numerics.l0", f"the tank's extent {ext:g} m on axis {a} is not a multiple of "
+                  f"l0 = {l0:g} m ({k:.4g} spacings)",
+                  f"use an l0 that divides it, e.g. {ext / max(round(k), 1):.6g} m, or resize the "
+                  "tank")
+    estimate = 1.0
+    for a in range(s.dim):
+        estimate *= (t.upper[a] - t.lower[a]) / l0 + 8
+    if estimate > MAX_PARTICLES:
+        _fail("numerics.l0", f"l0 = {l0:g} m would make about {estimate:.2g} particles "
+              f"(limit {MAX_PARTICLES:.0e})", "increase l0")
 
     # physics
     ph = s.physics
@@ -310,6 +349,12 @@ def _validate_scene(s: Scene) -> None:
                 _fail(f, f"fluid block {tuple(b.lower)} -> {tuple(b.upper)} lies outside the tank "
                       f"{tuple(t.lower)} -> {tuple(t.upper)} on axis {a}",
                       "move the block inside the tank's inner faces")
+        for a in range(s.dim):
+            off = (b.lower[a] - t.lower[a]) / l0
+            if abs(off - round(off)) > 1e-6 * max(abs(off), 1.0):
+                _fail(f"{f}.lower", f"the block starts {b.lower[a] - t.lower[a]:g} m from the "
+                      f"tank's face on axis {a}, not a multiple of l0 = {l0:g} m: its particles "
+                      "would be off the walls' lattice", "move the block onto the l0 lattice")
         for k, (lo2, up2) in enumerate(boxes):
             overlap = all(min(b.upper[a], up2[a]) - max(b.lower[a], lo2[a]) > 1e-9
                           for a in range(s.dim))
@@ -317,6 +362,10 @@ def _validate_scene(s: Scene) -> None:
                 _fail(f, f"fluid block overlaps blocks[{k}]",
                       "make the blocks disjoint (they may touch)")
         boxes.append((b.lower, b.upper))
+    if all(g == 0 for g in s.gravity) and not any(
+            b.velocity is not None and any(c != 0 for c in b.velocity) for b in s.blocks):
+        _fail("physics.gravity", "nothing drives the flow: gravity is zero and every block is "
+              "at rest", "give gravity or an initial block velocity")
 
 
 # ---------------------------------------------------------------------- overrides

@@ -42,6 +42,12 @@ PHASES = [Phase("water", "liquid", 1000.0, 1e-6), Phase("wall", "solid", 1000.0)
                                                      "shakibaeinia_jin"]),
     ([DAMBREAK, "--set", "blocks.0.upper=(0.9, 0.15, 0.3)"], ["outside the tank"]),
     ([DAMBREAK, "--set", "numerics.l0"], ["has no '='"]),
+    ([DAMBREAK, "--set", "numerics.l0=0.007"], ["numerics.l0", "not a multiple of l0",
+                                               "use an l0 that divides it"]),
+    ([DAMBREAK, "--dim", "2", "--set", "blocks.0.lower=(0.003, 0.0)"], ["blocks[0].lower",
+                                                                         "off the walls' lattice"]),
+    ([DAMBREAK, "--set", "numerics.l0=1e-6"], ["numerics.l0", "particles", "increase l0"]),
+    ([DAMBREAK, "--set", "physics.gravity=(0, 0, 0)"], ["nothing drives the flow"]),
     ([DAMBREAK, "--t-end", "-1"], ["--t-end", "positive"]),
     ([DAMBREAK, "--device", "cuda:7"], ["--device", "not available"]),
 ])
@@ -148,3 +154,33 @@ def test_scenario_parameters_reach_scene_and_unknown_ones_are_refused(capsys):
     assert depth[1] > depth[0]  # the downstream layer follows the ratio
     code, err = run_cli([wet, "--dim", "2", "--param", "rato=0.1"], capsys)
     assert code == 2 and "no parameter 'rato'" in err and "ratio" in err
+
+
+def test_float_dim_and_a_second_liquid_density_are_refused(tmp_path, capsys):
+    path = write(tmp_path, GOOD_PREAMBLE + """
+def scene():
+    return Scene("x", 2.0, PHASES, [FluidBlock("water", (0, 0), (0.1, 0.1))],
+                 Tank((0, 0), (0.3, 0.3)), t_end=0.1)
+""")
+    code, err = run_cli([path], capsys)
+    assert code == 2 and "dim: must be 2 or 3, got 2.0" in err
+    path = write(tmp_path, GOOD_PREAMBLE + """
+def scene():
+    oil = Phase("oil", "liquid", 800.0, 1e-5)
+    return Scene("x", 2, PHASES + [oil], [FluidBlock("water", (0, 0), (0.1, 0.1)),
+                 FluidBlock("oil", (0, 0.1), (0.1, 0.2))], Tank((0, 0), (0.3, 0.3)), t_end=0.1)
+""", name="oil.py")
+    code, err = run_cli([path], capsys)
+    assert code == 2 and "different densities" in err
+
+
+def test_block_extent_off_the_lattice_is_filled_with_a_warning(tmp_path, capsys):
+    path = write(tmp_path, GOOD_PREAMBLE + """
+def scene():
+    return Scene("x", 2, PHASES, [FluidBlock("water", (0, 0), (0.1, 0.135))],
+                 Tank((0, 0), (0.3, 0.3)), t_end=0.1)
+""")
+    code, err = run_cli([path, "--max-steps", "1", "--quiet"], capsys)
+    assert code == 0
+    assert "warning: blocks[0]: extent 0.135 m on axis 1 is not a multiple of l0" in err
+    assert "filled with 14 layers (0.14 m)" in err

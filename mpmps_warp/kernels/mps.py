@@ -176,7 +176,8 @@ def make_kernels(kernel_name: str, scalar) -> SimpleNamespace:
         diag = rho[i] * compressibility * inv_dt2
         count = int(1)
         div = zero
-        query = wp.hash_grid_query(grid, grid_point(xi), wp.float32(re))
+        # the divergence may use a larger radius than the Laplacian: search the larger one
+        query = wp.hash_grid_query(grid, grid_point(xi), wp.float32(wp.max(re, re_div)))
         j = int(0)
         while wp.hash_grid_query_next(query, j):
             if j == i:
@@ -185,7 +186,7 @@ def make_kernels(kernel_name: str, scalar) -> SimpleNamespace:
             r = wp.length(rij)
             if divergence_weight != zero:
                 wd = weight(r, re_div)
-                if wd > zero:
+                if wd > zero and r > zero:
                     div += wp.dot(v[j] - vi, rij) * wd / (r * r)
             if j < n_pressure:
                 w = weight(r, re)
@@ -226,7 +227,7 @@ def make_kernels(kernel_name: str, scalar) -> SimpleNamespace:
                 rij = x[j] - xi
                 r2 = wp.dot(rij, rij)
                 w = weight(wp.sqrt(r2), re)
-                if w > zero:
+                if w > zero and r2 > zero:
                     grad += rij * ((p[j] - pmin) * w / r2)
         du = grad * (-dt * grad_coef / phase_density[phase[i]])
         v_out[i] = v[i] + du
@@ -576,7 +577,8 @@ def make_kernels(kernel_name: str, scalar) -> SimpleNamespace:
             if j != i:
                 rij = x[j] - xi
                 r2 = wp.dot(rij, rij)
-                g += rij * ((phi[j] - phi[i]) * weight(wp.sqrt(r2), re) / r2)
+                if r2 > zero:
+                    g += rij * ((phi[j] - phi[i]) * weight(wp.sqrt(r2), re) / r2)
         out[i] = g * grad_coef
 
     @wp.kernel(module="unique")
