@@ -99,6 +99,48 @@ class Progress:
             self.stream.flush()
 
 
+class StopBetweenSteps:
+    """Ctrl-C ends the run between two steps, not inside one.
+
+    The first SIGINT only sets a flag; this observer (the last in the list, so every recorder has
+    seen the step) raises KeyboardInterrupt after the step in progress. A second Ctrl-C aborts at
+    once. Without this, an interrupt that lands in a garbage-collection callback is swallowed by
+    Python ("Exception ignored in ...") and the run goes on.
+    """
+
+    def __init__(self):
+        self.requested = False
+        self._previous = None
+
+    def _handler(self, signum, frame):
+        if self.requested:
+            raise KeyboardInterrupt
+        self.requested = True
+        print("\nstopping after this step (Ctrl-C again to abort now)", file=sys.stderr)
+
+    def __enter__(self):
+        import signal
+        import threading
+
+        if threading.current_thread() is threading.main_thread():
+            self._previous = signal.signal(signal.SIGINT, self._handler)
+        return self
+
+    def __exit__(self, *exc):
+        import signal
+
+        if self._previous is not None:
+            signal.signal(signal.SIGINT, self._previous)
+        return False
+
+    def on_step(self, sim, info) -> None:
+        if self.requested:
+            raise KeyboardInterrupt
+
+    def on_finish(self, sim, error) -> None:
+        pass
+
+
 def summary(sim, wall: float) -> str:
     m, st, r = sim.model, sim.state, sim.stats
     psteps = m.n_fluid * r.steps / wall if wall > 0 else 0.0
@@ -161,7 +203,8 @@ def main(argv=None) -> int:
         observers += outputs.observers_from_args(args, sim)
         print(f"mpmps_warp {__version__}: {scene.name}, {sim.model.n_fluid} fluid particles, "
               f"stages: {', '.join(sim.stages)}", file=sys.stderr)
-        sim.run(scene.t_end, observers=observers, max_steps=args.max_steps)
+        with StopBetweenSteps() as stopper:
+            sim.run(scene.t_end, observers=observers + [stopper], max_steps=args.max_steps)
         print(summary(sim, time.perf_counter() - t0))
         return 0
     except KeyboardInterrupt:
