@@ -14,7 +14,7 @@ import time
 
 from . import __version__
 from . import io as outputs
-from .errors import MPSError, ScenarioError
+from .errors import MPSError, ScenarioError, StopRequested
 
 EPILOG = """\
 examples:
@@ -135,7 +135,7 @@ class StopBetweenSteps:
 
     def on_step(self, sim, info) -> None:
         if self.requested:
-            raise KeyboardInterrupt
+            raise StopRequested
 
     def on_finish(self, sim, error) -> None:
         pass

@@ -62,3 +62,7 @@ class SimulationError(MPSError):
         if hint:
             text += f"; likely cause / fix: {hint}"
         super().__init__(text)
+
+
+class StopRequested(KeyboardInterrupt):
+    """Ctrl-C, acted on between two steps: the state is consistent and may be checkpointed."""

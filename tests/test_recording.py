@@ -356,7 +356,9 @@ def test_ctrl_c_closes_the_recording(tmp_path):
     last = info["entities"]["/world/liquid"]["steps"][1]
     log = rrd.read_step(rrd_path, info["step_range"][1])["/log"]["TextLog:text"]
     assert any("interrupted" in t for t in log)
-    assert checkpoint.read_checkpoint(ckpt)["attrs"]["step"] <= last + 1
+    # the first Ctrl-C is acted on between steps: the checkpoint holds the last recorded step
+    assert checkpoint.read_checkpoint(ckpt)["attrs"]["step"] == last
+    assert "stopped after step" in err
 
 
 def test_checkpoint_write_is_atomic(tmp_path, monkeypatch):

@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ScenarioError, SimulationError
+from ..errors import ScenarioError, SimulationError, StopRequested
 from .meta import FIELDS, scene_json, state_arrays, write_root_attrs, write_scene
 from .paths import OutputError, replace_atomically, temp_path_for
 
@@ -211,6 +211,14 @@ class CheckpointWriter:
                             if self.last_step is not None else "")
                     print(f"failing state (step {sim.state.step}) written to {target} for "
                           f"inspection{last}", file=sys.stderr)
+            elif isinstance(error, StopRequested):
+                # Ctrl-C acted on between steps: the state is whole, so keep it
+                if self.last_step != sim.state.step:
+                    self._write(sim, self.path)
+                    self.last_step, self.last_path = sim.state.step, self.path
+                if self.verbose:
+                    print(f"stopped after step {sim.state.step}: checkpoint {self.path}; "
+                          f"continue with --restart {self.path}", file=sys.stderr)
             elif self.verbose and self.last_step is not None:
                 print(f"last checkpoint: {self.path} (step {self.last_step}); continue with "
                       f"--restart {self.path}", file=sys.stderr)
