@@ -455,12 +455,3 @@ def apply_override(scene: Scene, assignment: str) -> None:
             setattr(obj, part, _coerce(parse_value(text), hint, key))
         else:
             obj = getattr(obj, part)
-
-
-def scene_keys(obj=None, prefix="") -> list[str]:
-    """All settable dotted keys of a scene (for help texts and error messages)."""
-    obj = obj if obj is not None else Scene
-    out = []
-    for f in dataclasses.fields(obj):
-        out.append(prefix + f.name)
-    return out

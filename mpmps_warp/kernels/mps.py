@@ -25,9 +25,9 @@ module, so a stage that a scene switches off is never compiled or launched.
 Every per-particle operator is written once, as a ``wp.func`` of the particle index ``i``, and
 launched through two kinds of kernel:
 
-- the plain kernels (``number_density``, ``assemble_ppe``, ...): thread ``tid`` handles particle
-  ``i = tid``, scalars such as ``dt`` are launch arguments. Kept for tests, probes and callers
-  that launch one operator on its own.
+- the plain kernels (``number_density``, ``assemble_ppe``, ``clamp_negative``, ``diagnostics``):
+  thread ``tid`` handles particle ``i = tid``, scalars such as ``dt`` are launch arguments; used
+  by the synchronous PPE assembly, tests and callers that launch one operator on its own.
 - the stepper's kernels (``*_cells``): launched over all points of the hash grid, thread ``tid``
   handles the ``tid``-th point in cell order (``wp.hash_grid_point_id``) and returns at once if
   that particle is not one of the first ``count``. Neighbouring threads then walk the same cells,
@@ -248,57 +248,6 @@ def make_kernels(kernel_name: str, scalar) -> SimpleNamespace:
         number_density_row(grid, x, re, threshold, i, n, free_surface)
 
     @wp.kernel(module="unique")
-    def explicit_viscosity_gravity(
-        grid: wp.uint64,
-        x: wp.array(dtype=vec),
-        v: wp.array(dtype=vec),
-        phase: wp.array(dtype=wp.int32),
-        phase_viscosity: wp.array(dtype=scalar),
-        re: scalar,
-        lap_coef: scalar,  # 2d / (lambda n0)
-        gravity: vec,
-        dt: scalar,
-        x_out: wp.array(dtype=vec),
-        v_out: wp.array(dtype=vec),
-    ):
-        """u* = u + dt (nu lap u + g); x* = x + dt u*. Launched over fluid particles."""
-        i = wp.tid()
-        explicit_viscosity_gravity_row(grid, x, v, phase, phase_viscosity, re, lap_coef, gravity, dt,
-                                       i, x_out, v_out)
-
-    @wp.kernel(module="unique")
-    def explicit_gravity(
-        x: wp.array(dtype=vec),
-        v: wp.array(dtype=vec),
-        gravity: vec,
-        dt: scalar,
-        x_out: wp.array(dtype=vec),
-        v_out: wp.array(dtype=vec),
-    ):
-        """u* = u + dt g; x* = x + dt u* (inviscid scenes)."""
-        i = wp.tid()
-        vs = v[i] + dt * gravity
-        v_out[i] = vs
-        x_out[i] = x[i] + dt * vs
-
-    @wp.kernel(module="unique")
-    def collision(
-        grid: wp.uint64,
-        x: wp.array(dtype=vec),
-        v: wp.array(dtype=vec),
-        phase: wp.array(dtype=wp.int32),
-        phase_density: wp.array(dtype=scalar),
-        distance: scalar,
-        restitution: scalar,
-        dt: scalar,
-        x_out: wp.array(dtype=vec),
-        v_out: wp.array(dtype=vec),
-    ):
-        """Koshizuka et al. 1998 collision model, Jacobi form (reads v, writes v_out)."""
-        i = wp.tid()
-        collision_row(grid, x, v, phase, phase_density, distance, restitution, dt, i, x_out, v_out)
-
-    @wp.kernel(module="unique")
     def assemble_ppe(
         grid: wp.uint64,
         x: wp.array(dtype=vec),
@@ -347,26 +296,6 @@ def make_kernels(kernel_name: str, scalar) -> SimpleNamespace:
     def clamp_negative(p: wp.array(dtype=scalar)):
         i = wp.tid()
         p[i] = wp.max(p[i], zero)
-
-    @wp.kernel(module="unique")
-    def pressure_correction(
-        grid: wp.uint64,
-        x: wp.array(dtype=vec),
-        v: wp.array(dtype=vec),
-        p: wp.array(dtype=scalar),
-        phase: wp.array(dtype=wp.int32),
-        phase_density: wp.array(dtype=scalar),
-        n_pressure: int,
-        re: scalar,
-        grad_coef: scalar,  # d / n0
-        dt: scalar,
-        x_out: wp.array(dtype=vec),
-        v_out: wp.array(dtype=vec),
-    ):
-        """u' = -dt/rho <grad p> with p_min among neighbours; u += u'; x += dt u'. Fluid only."""
-        i = wp.tid()
-        pressure_correction_row(grid, x, v, p, phase, phase_density, n_pressure, re, grad_coef, dt, i,
-                                x_out, v_out)
 
     @wp.kernel(module="unique")
     def diagnostics(
