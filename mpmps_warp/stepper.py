@@ -469,9 +469,8 @@ class Simulation:
             info = solve_info_from_device(report[_mps.REPORT_ITERATIONS],
                                           report[_mps.REPORT_RNORM2], report[_mps.REPORT_ATOL2],
                                           num.ppe_tolerance)
-        speed = math.sqrt(max(float(report[_mps.REPORT_SPEED2]), 0.0))
         counts = [int(report[_mps.REPORT_NONFINITE]), int(report[_mps.REPORT_ESCAPED])]
-        dt = float(report[_mps.REPORT_DT])
+        dt = dt_taken
         st.time += dt
         st.step += 1
         st.dt = dt
@@ -484,15 +483,15 @@ class Simulation:
         wall = _time.perf_counter() - t0
         surface = int(report[_mps.REPORT_FREE_SURFACE])
         contained = int(report[_mps.REPORT_CONTAINED])
-        self._account(dt, courant, info, wall)
-        self.stats.containment_corrections += contained
-        self.stats.courant_retries += retries
+        self._account(dt, courant, info, wall, contained, retries)
         return StepInfo(st.step, st.time, dt, courant, speed, info, surface, wall, contained,
                         retries)
 
-    def _account(self, dt, courant, info, wall):
+    def _account(self, dt, courant, info, wall, contained, retries):
         r = self.stats
         r.steps += 1
+        r.containment_corrections += contained
+        r.courant_retries += retries
         r.wall_time += wall
         r.ppe_iterations_total += info.iterations
         r.ppe_iterations_max = max(r.ppe_iterations_max, info.iterations)
