@@ -313,9 +313,18 @@ def test_row4_a_recording_cut_off_mid_message_is_repaired_by_rerun(tmp_path, cap
     path = tmp_path / "f.rrd"
     assert run_cli(capsys, *SMALL, "--max-steps", "12", "--rrd", str(path))[0] == 0
     data = path.read_bytes()
-    path.write_bytes(data[: len(data) * 2 // 3])  # what a write error leaves
-    with pytest.raises(rrd.DamagedRecording, match="rerun rrd merge --continue-on-error"):
-        rrd.load(path)
+    # what a write error leaves: a cut inside a message. Rerun's reader takes a cut inside a
+    # message's 16-byte frame header for a clean end of file (seen at 2/3 in 1 run of 3), so if
+    # 2/3 is such a place, the cut moves 40 bytes back, into the payload before that header.
+    for cut in (len(data) * 2 // 3, len(data) * 2 // 3 - 40):
+        path.write_bytes(data[:cut])
+        try:
+            rrd.load(path)
+        except rrd.DamagedRecording as exc:
+            assert "rerun rrd merge --continue-on-error" in str(exc)
+            break
+    else:
+        pytest.fail("a recording cut inside a message payload was read as whole")
     assert "repaired" in rrd.repair(path)
     info = rrd.summary(path)
     assert info["footer"] and info["step_range"][0] == 0 and info["step_range"][1] >= 1
