@@ -253,3 +253,17 @@ def test_hydrostatic_water_stays_still_and_in_place(hydrostatic_2d):
     assert moved.max() < l0  # corner particles drift (measured 0.9 l0), none swaps
     # volume: the interior number density stays at n0
     assert abs(watch.interior_density[-1] - 1.0) < 0.01, watch.interior_density[-1]
+
+
+@pytest.mark.parametrize("module", ["pressure", "air", "options", "cases"])
+def test_every_validation_module_imports_first_in_a_fresh_interpreter(module):
+    # pressure.py imports cases.py, whose registry names pressure.py's cases: importing
+    # pressure.py first once failed with a circular ImportError
+    import subprocess
+    import sys
+
+    from helpers import ROOT
+
+    proc = subprocess.run([sys.executable, "-c", f"import mpmps_warp.validation.{module}"],
+                          cwd=ROOT, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr[-400:]

@@ -558,16 +558,21 @@ CASES = {
 }
 
 
-def _pressure_cases():
-    from .pressure import buchner, hydrostatic_long
+def _pressure_case(name: str, **fixed):
+    """A case of validation/pressure.py, imported when it runs: pressure.py imports this module,
+    so importing it here at load time would make ``from mpmps_warp.validation.pressure import
+    buchner`` in a fresh interpreter a circular import."""
+    def run(**kw):
+        from . import pressure
 
-    return {"buchner": buchner,
-            "buchner-l0=0.01": lambda **kw: buchner(l0=0.01, **kw),
-            "hydrostatic-10s-2d": lambda **kw: hydrostatic_long(dim=2, **kw),
-            "hydrostatic-10s-3d": lambda **kw: hydrostatic_long(dim=3, **kw)}
+        return getattr(pressure, name)(**fixed, **kw)
+    return run
 
 
-CASES.update(_pressure_cases())
+CASES.update({"buchner": _pressure_case("buchner"),
+              "buchner-l0=0.01": _pressure_case("buchner", l0=0.01),
+              "hydrostatic-10s-2d": _pressure_case("hydrostatic_long", dim=2),
+              "hydrostatic-10s-3d": _pressure_case("hydrostatic_long", dim=3)})
 CASES.update({f"dambreak-air-{d}d": (lambda d: lambda **kw: dambreak(dim=d, scenario="dambreak_air",
                                                                     **kw))(d) for d in (2, 3)})
 
