@@ -1,11 +1,13 @@
-"""Fluid regions painted onto the l0 lattice: FluidBlock boxes and FluidSphere discs/balls.
+"""Fluid regions painted onto the l0 lattice: FluidBlock boxes, FluidWaveBlock boxes with a
+cosine top and FluidSphere discs/balls.
 
 Regions are painted in the order of ``Scene.blocks``: the lattice points of a region replace
 those of earlier regions that lie inside it (a bubble of gas in water, a droplet of water in air,
 air above water). Lattice points sit at ``tank.lower + (i + 1/2) l0`` (geometry.py), so every
 region's particles are on the walls' lattice; a block fills its box with the nearest whole number
 of layers from its lower corner (as it always has), a sphere takes the lattice points within its
-radius of its centre.
+radius of its centre, a wave block the lattice points of its horizontal extent whose centres lie
+above its floor and below its top z_top(x).
 
 A phase all of whose particles are painted over is refused (ScenarioError): it cannot be meant.
 """
@@ -17,7 +19,7 @@ import math
 import numpy as np
 
 from .errors import ScenarioError
-from .scene import FluidBlock, FluidSphere, Scene
+from .scene import FluidBlock, FluidSphere, FluidWaveBlock, Scene
 
 
 def axis_points(lo: float, up: float, l0: float) -> np.ndarray:
@@ -30,6 +32,14 @@ def block_points(lower, upper, l0) -> np.ndarray:
     axes = [axis_points(lo, up, l0) for lo, up in zip(lower, upper)]
     grid = np.meshgrid(*axes, indexing="ij")
     return np.stack([g.ravel() for g in grid], axis=1)
+
+
+def wave_block_points(block: FluidWaveBlock, l0: float) -> np.ndarray:
+    """Lattice points of ``block``'s horizontal extent (whole layers from its lower corner, as a
+    FluidBlock) from its floor up to the crest whose centres lie below ``block.top(x)``."""
+    crest = block.upper[-1] + abs(block.amplitude)
+    pts = block_points(block.lower, tuple(block.upper[:-1]) + (crest,), l0)
+    return pts[pts[:, -1] < block.top(pts[:, 0])]
 
 
 def sphere_points(scene: Scene, sphere: FluidSphere) -> np.ndarray:
@@ -50,6 +60,13 @@ def _contains(region, pts: np.ndarray, l0: float) -> np.ndarray:
     if isinstance(region, FluidSphere):
         d = np.linalg.norm(pts - np.asarray(region.centre, dtype=np.float64), axis=1)
         return d <= region.radius * (1.0 + 1e-12)
+    if isinstance(region, FluidWaveBlock):
+        lo = np.asarray(region.lower, dtype=np.float64)
+        count = np.maximum(np.round((np.asarray(region.upper) - lo) / l0), 1.0)
+        up = lo + count * l0
+        inside = np.all((pts[:, :-1] > lo[:-1] - 1e-9 * l0) & (pts[:, :-1] < up[:-1] + 1e-9 * l0),
+                        axis=1)
+        return inside & (pts[:, -1] > lo[-1] - 1e-9 * l0) & (pts[:, -1] < region.top(pts[:, 0]))
     lo = np.asarray(region.lower, dtype=np.float64)
     # the block's own points: from its lower corner, whole layers (as block_points fills it)
     count = np.maximum(np.round((np.asarray(region.upper) - lo) / l0), 1.0)
@@ -62,8 +79,12 @@ def paint(scene: Scene) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     l0 = scene.numerics.l0
     pts, vel, phase, owner = [], [], [], []
     for k, region in enumerate(scene.blocks):
-        new = (block_points(region.lower, region.upper, l0) if isinstance(region, FluidBlock)
-               else sphere_points(scene, region))
+        if isinstance(region, FluidWaveBlock):
+            new = wave_block_points(region, l0)
+        elif isinstance(region, FluidBlock):
+            new = block_points(region.lower, region.upper, l0)
+        else:
+            new = sphere_points(scene, region)
         for i in range(len(pts)):
             keep = ~_contains(region, pts[i], l0)
             pts[i], vel[i], phase[i], owner[i] = (pts[i][keep], vel[i][keep], phase[i][keep],

@@ -63,6 +63,29 @@ class FluidBlock:
 
 
 @dataclass
+class FluidWaveBlock(FluidBlock):
+    """A :class:`FluidBlock` whose top is a cosine of x (a standing or progressive wave's initial
+    free surface): z_top(x) = upper[-1] + amplitude cos(2 pi (x - lower[0]) / wavelength),
+    x along the first axis (3D: the same for every y). ``wavelength`` None means twice the
+    block's length, the first sloshing mode of a tank the block fills (a crest at the lower x
+    face, a trough at the upper one). A lattice point belongs to the region when it lies in the
+    block's horizontal extent, above ``lower[-1]`` and its centre below z_top(x), so each column
+    holds round((z_top - lower[-1]) / l0) particles; ``upper[-1]`` is the still-water level."""
+
+    amplitude: float = 0.0  # m
+    wavelength: float | None = None  # m; None = 2 (upper[0] - lower[0])
+
+    def top(self, x):
+        """z_top at x (scalar or array), metres."""
+        import numpy as np
+
+        length = (2.0 * (self.upper[0] - self.lower[0]) if self.wavelength is None
+                  else self.wavelength)
+        return self.upper[-1] + self.amplitude * np.cos(2.0 * math.pi * (np.asarray(x)
+                                                                          - self.lower[0]) / length)
+
+
+@dataclass
 class FluidSphere:
     """A disc (2D) or ball (3D) of ``phase`` on the l0 lattice: the lattice points within
     ``radius`` of ``centre`` (metres). Regions are painted in list order (Scene.blocks): a later
@@ -226,7 +249,8 @@ class Scene:
         """Largest height of liquid above the tank floor (m): the scale for velocity estimates
         (gas regions do not count)."""
         floor = self.tank.lower[-1]
-        tops = [(b.upper[-1] if isinstance(b, FluidBlock) else b.centre[-1] + b.radius) - floor
+        tops = [(b.upper[-1] + abs(getattr(b, "amplitude", 0.0)) if isinstance(b, FluidBlock)
+                 else b.centre[-1] + b.radius) - floor
                 for b in self.blocks if self._kind(b.phase) == "liquid"]
         return max(tops, default=max((b.upper[-1] - floor for b in self.blocks
                                       if isinstance(b, FluidBlock)), default=0.0))

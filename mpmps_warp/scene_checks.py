@@ -9,8 +9,8 @@ import typing
 from .errors import ScenarioError
 from .scene import (FREE_SURFACE_TESTS, GRADIENTS, KERNELS, LAPLACIANS, MAX_PARTICLES, PHASE_KINDS,
                     PPE_SOLVERS, PRECISIONS, PRECONDITIONERS, SHIFTING, SOURCE_TERMS,
-                    WALL_BOUNDARIES, FluidBlock, FluidSphere, Numerics, Phase, Physics, Scene,
-                    Tank)
+                    WALL_BOUNDARIES, FluidBlock, FluidSphere, FluidWaveBlock, Numerics, Phase,
+                    Physics, Scene, Tank)
 
 
 def _fail(field_name: str, message: str, fix: str) -> typing.NoReturn:
@@ -222,6 +222,22 @@ def _check_box_block(s: Scene, b, f: str, l0: float) -> None:
                   "would be off the walls' lattice", "move the block onto the l0 lattice")
 
 
+def _check_wave_top(s: Scene, b, f: str, l0: float) -> None:
+    """A FluidWaveBlock's cosine top: a finite amplitude smaller than the still depth (every
+    column keeps liquid), a positive wavelength, the crest inside the tank."""
+    _check_number(b.amplitude, f"{f}.amplitude")
+    depth = b.upper[-1] - b.lower[-1]
+    if abs(b.amplitude) >= depth - 0.5 * l0:
+        _fail(f"{f}.amplitude", f"|amplitude| = {abs(b.amplitude):g} m empties the troughs "
+              f"(still depth {depth:g} m, l0 = {l0:g} m)",
+              f"give |amplitude| < {depth - 0.5 * l0:g} m")
+    if b.wavelength is not None:
+        _check_number(b.wavelength, f"{f}.wavelength", positive=True)
+    if b.upper[-1] + abs(b.amplitude) > s.tank.upper[-1] + 1e-9:
+        _fail(f"{f}.amplitude", f"the crest at {b.upper[-1] + abs(b.amplitude):g} m is above the "
+              f"tank's top {s.tank.upper[-1]:g} m", "make the tank taller or the wave smaller")
+
+
 def _check_sphere(s: Scene, b, f: str, l0: float) -> None:
     t = s.tank
     _check_vector(b.centre, f"{f}.centre", s.dim)
@@ -274,6 +290,8 @@ def _check_blocks(s: Scene, names: set) -> None:
             _check_vector(b.velocity, f"{f}.velocity", s.dim)
         if isinstance(b, FluidBlock):
             _check_box_block(s, b, f, l0)
+            if isinstance(b, FluidWaveBlock):
+                _check_wave_top(s, b, f, l0)
         else:
             _check_sphere(s, b, f, l0)
     if not any(s.phase(b.phase).kind == "liquid" for b in s.blocks):
