@@ -131,7 +131,8 @@ class Numerics:
                                      "(momentum-conserving, Khayyer & Gotoh 2008) | plain "
                                      "(p_j - p_i, with particle shifting)")
     gradient_correction: bool = setting(False, "-", "corrective matrix on the pressure gradient "
-                                        "(first-order consistent, Khayyer & Gotoh 2011)")
+                                        "(first-order consistent, Khayyer & Gotoh 2011) of the "
+                                        "liquid away from the free surface")
     free_surface: str = setting("number_density", "-", "free-surface test: number_density (paper "
                                 "Eq. 19) | asymmetry (also a one-sided neighbourhood, Khayyer et "
                                 "al. 2009)")

@@ -312,8 +312,8 @@ def correction(ctx: StepContext) -> list:
             [pmin]), ("x*", "pressure", "grid"), ("p_min",), (kmin,)))
     stages.append(Stage("pressure correction", lambda: _launch(k, m.n_total, ctx, [
         ctx.grid.id, m.n_fluid, x, v, st.pressure, pmin, a.phase, a.phase_density, unknowns, re,
-        coef, g, m.dim, rho, m.n_fluid, sc.step], [st.positions, st.velocities]),
-        ("x*", "u*", "pressure", "grid", "dt"), ("positions", "velocities"), (k,)))
+        coef, g, m.dim, rho, m.n_fluid, sc.step, st.free_surface], [st.positions, st.velocities]),
+        ("x*", "u*", "pressure", "grid", "dt", "free_surface"), ("positions", "velocities"), (k,)))
     return stages
 
 

@@ -187,3 +187,24 @@ def test_a_switched_off_term_has_no_stage_no_kernel_and_no_launch(monkeypatch):
     sim.step()
     # each stage kernel exactly once (the PPE solve runs on the host with SciPy here)
     assert sorted(launched) == sorted(kernels)
+
+
+def test_gradient_correction_leaves_free_surface_particles_on_the_plain_normalisation():
+    # Given the same still-water step with and without the corrective matrix (the PPE is the
+    # same: the option acts in the pressure correction only), the flagged free-surface particles
+    # move exactly as without it, while the interior moves differently (one-sided neighbourhoods
+    # make C_i ill-conditioned; corrected there, the 3D dam break at l0 = 0.015 m threw a jet out
+    # of the domain at t = 0.67 s)
+    runs = {}
+    for gc in (False, True):
+        sim = Simulation(_hydrostatic(f"numerics.gradient_correction={gc}"), "cpu")
+        sim.step()
+        runs[gc] = sim
+    m = runs[True].model
+    fs = runs[True].state.free_surface.numpy()[: m.n_fluid] != 0
+    v = {gc: s.state.velocities.numpy()[: m.n_fluid] for gc, s in runs.items()}
+    np.testing.assert_array_equal(runs[False].state.pressure.numpy(),
+                                  runs[True].state.pressure.numpy())
+    assert fs.sum() > 10 and (~fs).sum() > 100
+    np.testing.assert_array_equal(v[True][fs], v[False][fs])
+    assert np.abs(v[True][~fs] - v[False][~fs]).max() > 1e-6

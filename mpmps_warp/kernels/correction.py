@@ -125,7 +125,10 @@ def make_correction_kernel(kernel_name: str, scalar, order: str = "cells",
     plain (p_j - p_i, the consistent gradient without the stabilising minimum; meant with
     particle shifting); ``corrective_matrix``: the gradient multiplied by C_i = (sum_j w r_ij
     r_ij^T / |r_ij|^2)^-1 instead of d/n0 (a first-order-consistent gradient, Khayyer & Gotoh
-    2011; the identity normalisation is kept where C_i is near singular, at the free surface);
+    2011; the plain d/n0 normalisation is kept at the flagged free-surface particles, whose
+    one-sided neighbourhoods make C_i ill-conditioned (corrected there, the 3D dam break at
+    l0 = 0.015 m threw a jet out of the domain at t = 0.67 s), and wherever C_i is near
+    singular);
     ``variable_density``: -(1/rho) grad p as d/n0 sum_j (p_j - p_min,i) 2/(rho_i + rho_j)
     r_ij/|r_ij|^2 w (the pair's inverse density as in the PPE, kernels/assembly.py; the fluid
     particle's own density beside a solid)."""
@@ -160,6 +163,7 @@ def make_correction_kernel(kernel_name: str, scalar, order: str = "cells",
                             grad_coef: scalar, gravity: vec, dim: int,
                             rho_particles: wp.array(dtype=scalar), n_fluid: int,
                             step: wp.array(dtype=wp.float64),
+                            free_surface: wp.array(dtype=wp.int32),
                             x_out: wp.array(dtype=vec), v_out: wp.array(dtype=vec)):
         i = particle(grid, wp.tid(), count)
         if i < 0:
@@ -180,7 +184,7 @@ def make_correction_kernel(kernel_name: str, scalar, order: str = "cells",
             ref = scale * scale
             if dim == 3:
                 ref = ref * scale
-            if wp.abs(wp.determinant(c)) > scalar(0.25) * ref:
+            if free_surface[i] == 0 and wp.abs(wp.determinant(c)) > scalar(0.25) * ref:
                 du = (wp.inverse(c) * grad) * (-dt / rho)
         v_out[i] = v[i] + du
         x_out[i] = x[i] + dt * du

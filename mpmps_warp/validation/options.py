@@ -29,6 +29,11 @@ OPTIONS = {
     "gc+shifting": ("numerics.gradient_correction=True", "numerics.shifting='lind2012'"),
     "wet_wall+cmps+hs": ("numerics.wall_boundary='wet_wall'", "numerics.pressure_gradient='cmps'",
                          "numerics.source_term='hs'"),
+    "gc+asymmetry": ("numerics.gradient_correction=True", "numerics.free_surface='asymmetry'"),
+    "gc+wet_wall": ("numerics.gradient_correction=True", "numerics.wall_boundary='wet_wall'"),
+    "gc+wet_wall+hs+asymmetry": ("numerics.gradient_correction=True",
+                                 "numerics.wall_boundary='wet_wall'", "numerics.source_term='hs'",
+                                 "numerics.free_surface='asymmetry'"),
 }
 
 COLUMNS = ("option", "buchner_status", "rise_T", "plateau_rel", "peak_rel", "noise",
