@@ -121,3 +121,24 @@ def test_linear_theory_of_the_tank():
     assert (2 * math.pi / T) ** 2 == pytest.approx(9.81 * k * math.tanh(k * 0.2), rel=1e-12)
     assert T == pytest.approx(0.7474, abs=1e-4)
     assert sloshing.viscous_damping_per_period(0.2, 0.4, 1e-6) == pytest.approx(9.2e-5, rel=0.01)
+
+
+def test_standing_wave_period_and_first_half_period_at_10_per_depth():
+    """The first mode at 10 particles per depth (200 liquid particles, 3 periods, a few seconds):
+    the period within 5 % of linear theory (measured -2.6 % over 6 periods). The default scheme
+    loses about half the amplitude in the first half period (measured at 10, 20 and 40 per
+    depth, docs/waves.md "Standing-wave damping"); the gradient correction keeps clearly more
+    of it (all of it as the correction was before a2f9f93, 77 % with the free-surface particles
+    left uncorrected)."""
+    params = {"per_depth": 10, "periods": 3.0}
+    default = sloshing.run(params, keep_series=False)
+    corrected = sloshing.run(params, ["numerics.gradient_correction=True"], keep_series=False)
+    T0 = default["period_linear"]
+    kept = {}
+    for name, r in (("default", default), ("corrected", corrected)):
+        assert r["status"] == "ok"
+        assert abs(r["a_cm"]["fit"]["period"] / T0 - 1) < 0.05
+        mags = r["a_cm"]["peaks"]["magnitudes"]
+        kept[name] = mags[1] / mags[0]  # first extremum (t ~ T/2) over the initial amplitude
+    assert kept["default"] < 0.65
+    assert kept["corrected"] > kept["default"] + 0.15  # measured 0.77-1.05 against 0.48

@@ -12,7 +12,9 @@ assignment) comes first unless --no-default. ``--param NAME=VALUE`` applies to e
 For each run: the period of the first mode and its error against linear theory, and the damping
 per period (the fraction of the amplitude lost in one period) from an exponential fit of the
 mode amplitude a_cm (the liquid's centre of mass, mpmps_warp/validation/sloshing.py) and of the
-free surface's cos(kx) coefficient a_surface, with the wall time and the steps. Writes
+free surface's cos(kx) coefficient a_surface, the damping from the extrema of a_cm, the RMS
+speed of the liquid over the last period (the wave's remnant plus the particles' noise), the
+wall time and the steps. Writes
 OUT/wave_damping.json (series included), OUT/wave_damping.md (the table) after every run and
 OUT/wave_damping.png (a_cm against t per run) at the end. OUT defaults to out/wave_damping
 (ignored by git); an existing tracked file is never overwritten.
@@ -31,7 +33,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 COLUMNS = ("setting", "a0 [m]", "l0 [m]", "T [s]", "T error", "damping/period (a_cm)",
-           "extrema", "damping/period (surface)", "steps", "wall [s]", "status")
+           "extrema", "damping/period (surface)", "v_rms end [m/s]", "steps", "wall [s]", "status")
 
 
 def parse_spec(spec: str) -> tuple[dict, list]:
@@ -65,7 +67,8 @@ def row(label: str, r: dict) -> list[str]:
             _fmt(fit.get("period", math.nan), ".4f"), pct(fit.get("period_error", math.nan)),
             dmp(fit.get("damping_per_period", math.nan)),
             dmp(cm.get("peaks", {}).get("damping_per_period", math.nan)),
-            dmp(sfit.get("damping_per_period", math.nan)), str(r["steps"]),
+            dmp(sfit.get("damping_per_period", math.nan)),
+            _fmt(r.get("v_rms_last_period", math.nan), ".3f"), str(r["steps"]),
             f"{r['wall_time']:.1f}", r["status"]]
 
 
@@ -104,7 +107,7 @@ def plot(out: Path, runs: list, name: str = "wave_damping") -> None:
         if not s:
             continue
         ax.plot(s["t"], s["a_cm"], lw=1, label=r["label"])
-    if runs:
+    if runs and math.isfinite(runs[0]["period_linear"]):
         t0 = runs[0]["period_linear"]
         ax.set_title(f"first sloshing mode (linear theory T = {t0:.4f} s)")
     ax.set_xlabel("t [s]")
@@ -117,6 +120,7 @@ def plot(out: Path, runs: list, name: str = "wave_damping") -> None:
 
 
 def main(argv=None) -> int:
+    from mpmps_warp.errors import ScenarioError
     from mpmps_warp.validation.cases import quiet_warp
     from mpmps_warp.validation.sloshing import run
 
@@ -141,8 +145,13 @@ def main(argv=None) -> int:
     print("| " + " | ".join(COLUMNS) + " |", flush=True)
     for spec in specs:
         params, overrides = parse_spec(spec)
-        r = run({**common, **params}, common_over + overrides, device=args.device, dim=args.dim,
-                fit_from=args.fit_from)
+        try:
+            r = run({**common, **params}, common_over + overrides, device=args.device,
+                    dim=args.dim, fit_from=args.fit_from)
+        except ScenarioError as exc:  # a setting the scene refuses: a row, not a crash
+            r = {"params": params, "overrides": overrides, "status": "refused",
+                 "cause": str(exc), "l0": math.nan, "steps": 0, "wall_time": 0.0,
+                 "period_linear": math.nan}
         r["label"] = spec or "default"
         runs.append(r)
         write(out, runs)

@@ -163,9 +163,11 @@ def run(params: dict | None = None, overrides=(), device: str = "cpu", dim: int 
     """Run scenarios/standing_wave.py with scenario ``params`` ({name: value}) and ``--set``
     ``overrides`` ("numerics.x=value"); fit period and damping from ``fit_from`` periods on.
 
-    Returns a dict: settings, status, cost (wall time, steps, particles), the linear theory, and
-    per measure (a_cm, a_surface) the exponential fit and the extrema's decay; with
-    ``keep_series`` the sampled series too."""
+    Returns a dict: settings, status, cost (wall time, steps, particles), the linear theory,
+    per measure (a_cm, a_surface) the exponential fit and the extrema's decay, the mean kinetic
+    energy over the last period (J, J/m in 2D) and the matching RMS speed sqrt(2 KE / M) of the
+    liquid (m/s: what is left of the wave plus the particles' noise); with ``keep_series`` the
+    sampled series too."""
     from ..geometry import liquid_points
     from .cases import load, run_case
 
@@ -199,6 +201,10 @@ def run(params: dict | None = None, overrides=(), device: str = "cpu", dim: int 
         peaks = peak_decay(s["t"], s[name], period0,
                            fit["offset"] if math.isfinite(fit["offset"]) else 0.0)
         out[name] = {"fit": fit, "peaks": peaks, "initial": float(s[name][0])}
+    last = s["t"] >= s["t"][-1] - period0  # the last period: what is left of the wave + noise
+    mass = scene.phases[0].density * res.particles * scene.numerics.l0 ** dim
+    out["kinetic_last_period"] = float(np.nanmean(s["kinetic_energy"][last]))
+    out["v_rms_last_period"] = math.sqrt(2.0 * out["kinetic_last_period"] / mass)
     if keep_series:
         out["series"] = {k: np.round(v, 8).tolist() for k, v in s.items()}
     return out
