@@ -31,6 +31,7 @@ SHIFTING = ("none", "lind2012")
 GRADIENTS = ("pmin", "cmps", "plain")
 LAPLACIANS = ("standard", "hl")
 SURFACE_TENSION_MODELS = ("csf", "potential")  # kernels/surface_tension.py
+CSF_COLOURS = ("phase", "density")
 MAX_PARTICLES = 1e8  # a scene estimated above this is refused before any allocation
 
 
@@ -189,6 +190,11 @@ class Numerics:
     surface_tension_model: str = setting("csf", "-", "with physics.surface_tension: csf "
                                          "(continuum surface force, Brackbill et al. 1992) | "
                                          "potential (inter-particle force, Kondo et al. 2007)")
+    csf_colour: str = setting("phase", "-", "csf force's colour C: phase (1 liquid, 0 gas) | "
+                              "density (C~ = (rho~ - rho_g) / (rho_l - rho_g) of the smoothed "
+                              "densities, so that the balanced force meets the smoothing's "
+                              "diffuse pressure jump; the same as phase without gas or without "
+                              "numerics.density_smoothing)")
 
 
 @dataclass

@@ -529,7 +529,7 @@ def _check_interfaces(s: Scene) -> None:
     """Surface tension (physics.surface_tension, contact_angle, numerics.surface_tension_model)
     and bed roughness (Phase.grain_diameter of a solid phase, at most l0: one grain per bed
     particle, kernels/bed.py)."""
-    from .scene import SURFACE_TENSION_MODELS
+    from .scene import CSF_COLOURS, SURFACE_TENSION_MODELS
 
     ph, l0 = s.physics, s.numerics.l0
     if ph.surface_tension is not None:
@@ -543,6 +543,7 @@ def _check_interfaces(s: Scene) -> None:
               "give the static contact angle in degrees (90: neutral wall)")
     _check_choice(s.numerics.surface_tension_model, "numerics.surface_tension_model",
                   SURFACE_TENSION_MODELS)
+    _check_choice(s.numerics.csf_colour, "numerics.csf_colour", CSF_COLOURS)
     for i, p in enumerate(s.phases):
         d = p.grain_diameter
         if d is None:

@@ -79,7 +79,8 @@ def surface_tension(ctx):
             ctx.grid.id, x, v_in, a.phase, a.phase_kind, a.phase_density, *consts],
             [x_out, v_out]), ("x*", "u*", "grid", "dt"), ("x*", "u*"), (k,))
     free = not ctx.scene.has_gas
-    variants = (num.wall_boundary, num.pressure_gradient, m.variable_density)
+    density_colour = num.csf_colour == "density" and not free and m.variable_density
+    variants = (num.wall_boundary, num.pressure_gradient, m.variable_density, density_colour)
     kernels = make_csf_kernels(m.kernel, s, free, *variants)
     kg, ks, kk, kks, kc, kf = kernels
     nf, vec = m.n_fluid, m.vec
@@ -90,6 +91,9 @@ def surface_tension(ctx):
     rho = ctx.extra.get("rho", a.ppe_density)
     coef, re_g = s(m.dim / m.laplacian_lattice.n0), s(m.re_gradient)
     band = s((BAND_FREE if free else BAND) / m.l0)
+    fluids = [p for p in ctx.scene.phases if p.kind != "solid"]
+    rho_gas = s(min([p.density for p in fluids if p.kind == "gas"], default=0.0))
+    rho_liquid = s(max([p.density for p in fluids if p.kind == "liquid"], default=1.0))
     extra = ()
     if num.pressure_gradient == "cmps":  # the pair term needs the neighbours' minimum
         kmin = make_pressure_minimum_kernel(m.kernel, s, num.wall_boundary)
@@ -101,7 +105,8 @@ def surface_tension(ctx):
         _launch(ks, nf, ctx, [grid, x, g_raw, nf, re], [g])
         _launch(kk, nf, ctx, [grid, x, g, nf, re, band, m.dim], [k_raw])
         _launch(kks, nf, ctx, [grid, x, g, k_raw, nf, re, band, s(0.5 * m.l0), m.dim], [kappa])
-        _launch(kc, nf, ctx, [a.phase, a.phase_kind, ctx.state.free_surface], [c, cbar])
+        _launch(kc, nf, ctx, [a.phase, a.phase_kind, ctx.state.free_surface, rho, rho_gas,
+                              rho_liquid], [c, cbar])
         for field, low in ((c, c_min), (cbar, cbar_min)) if extra else ():
             _launch(kmin, nf, ctx, [grid, nf, x, field, a.phase, a.phase_density, nf, re_g,
                                     vec()], [low])

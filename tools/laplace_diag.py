@@ -12,6 +12,7 @@ pairing, for the balanced-force check). Both patch stages_interface at run time 
     python tools/laplace_diag.py --dim 3 --n 16 --t-end 2                       # +5.8 %
     python tools/laplace_diag.py --dim 3 --n 16 --const-kappa                   # +7.2 %
     python tools/laplace_diag.py --dim 3 --n 16 --set numerics.density_smoothing=False
+    python tools/laplace_diag.py --dim 3 --n 16 --set numerics.csf_colour="'density'"  # +3.1 %
 """
 
 from __future__ import annotations
@@ -56,7 +57,8 @@ def main(argv=None) -> int:
     si._launch = patched
     if a.force_gradient:
         make = si.make_csf_kernels
-        si.make_csf_kernels = lambda k, s, free, b, g, v: make(k, s, free, b, a.force_gradient, v)
+        si.make_csf_kernels = lambda k, s, free, b, g, v, *o: make(k, s, free, b,
+                                                                   a.force_gradient, v, *o)
 
     sc = droplet(a.n, a.dim)
     for item in a.overrides:

@@ -43,7 +43,16 @@ Francois et al. (2006, J. Comput. Phys. 213:141),
     a_i = (d/n0) <grad (sigma kappa~_i C)>_i / rho,
 
 so that the Laplace jump p = sigma kappa C + const cancels it particle by particle. On a free
-surface C is 0 on the free-surface particles (where the PPE sets p = 0) and 1 inside. Where
+surface C is 0 on the free-surface particles (where the PPE sets p = 0) and 1 inside. With
+``numerics.csf_colour = "density"`` (a liquid-gas interface only) the colour of the force is the
+smoothed density's, C~_i = (rho~_i - rho_g) / (rho_l - rho_g) clipped to [0, 1] (rho~ of
+kernels/multiphase.py, rho_l the densest liquid phase, rho_g the lightest gas phase): the
+density smoothing spreads the solved pressure over the first gas shells (0.14-0.18 and 0.07-0.08
+of the jump at R .. R + l0/2 and R + l0/2 .. R + l0 on the 3D droplet), which a sharp C cannot
+balance, so the pmin gradient of the liquid next to the interface needs a liquid pressure above
+sigma kappa (3D droplet +5.8 % / +7.0 % at R = 4 / 6 l0); with C~ the force's Laplace field has
+the same diffuse profile (+3.1 % / +1.0 %; docs/validation.md, issue 12). It is not the default:
+Hysing's rising bubble (case 1, l0 = 1/40) rises faster with it (V_max +33 % against +20 %). Where
 kappa~_i < 0 the field is sigma |kappa~_i| (1 - C), equal up to a constant, so that a
 minimum-based gradient takes the minimum of the pressure field itself.
 
@@ -101,14 +110,16 @@ def wall_factor(contact_angle_deg: float) -> float:
 
 @functools.lru_cache(maxsize=None)
 def make_csf_kernels(kernel_name: str, scalar, free_surface: bool, boundary: str = "wall_layer",
-                     gradient: str = "pmin", variable_density: bool = False):
+                     gradient: str = "pmin", variable_density: bool = False,
+                     density_colour: bool = False):
     """The csf model's kernels (``free_surface``: no gas), in launch order: colour gradient,
     its smoothing, curvature, curvature smoothing, colour field, force. ``boundary``,
     ``gradient`` and ``variable_density`` are the pressure gradient's variants
-    (kernels/correction.py), which the force repeats on the colour field."""
+    (kernels/correction.py), which the force repeats on the colour field; ``density_colour``:
+    the force's colour from the (smoothed) densities (``numerics.csf_colour = "density"``)."""
     return (_make_curvature_kernels(kernel_name, scalar, free_surface)
             + _make_force_kernels(kernel_name, scalar, free_surface, boundary, gradient,
-                                  variable_density))
+                                  variable_density, density_colour))
 
 
 @functools.lru_cache(maxsize=None)
@@ -232,7 +243,7 @@ def _make_curvature_kernels(kernel_name: str, scalar, free_surface: bool):
 
 @functools.lru_cache(maxsize=None)
 def _make_force_kernels(kernel_name: str, scalar, free_surface: bool, boundary: str,
-                        gradient: str, variable_density: bool):
+                        gradient: str, variable_density: bool, density_colour: bool = False):
     """The colour field C (and 1 - C) and the balanced force through the pressure gradient."""
     vec = vec_type(scalar)
     zero, one = scalar(0.0), scalar(1.0)
@@ -241,15 +252,19 @@ def _make_force_kernels(kernel_name: str, scalar, free_surface: bool, boundary: 
 
     @wp.kernel(module="unique")
     def colour_field(phase: wp.array(dtype=wp.int32), kind: wp.array(dtype=wp.int32),
-                     surface: wp.array(dtype=wp.int32), out: wp.array(dtype=scalar),
+                     surface: wp.array(dtype=wp.int32), rho: wp.array(dtype=scalar),
+                     rho_gas: scalar, rho_liquid: scalar, out: wp.array(dtype=scalar),
                      complement: wp.array(dtype=scalar)):
         """C_i: 1 on liquid, 0 on gas; on a free surface 1 inside, 0 on the surface particles
-        (where the PPE sets p = 0); and 1 - C_i."""
+        (where the PPE sets p = 0); with the density colour (rho~_i - rho_g) / (rho_l - rho_g)
+        in [0, 1]; and 1 - C_i."""
         i = wp.tid()
         c = colour(kind, phase, i)
         if wp.static(free_surface):
             if surface[i] != 0:
                 c = zero
+        elif wp.static(density_colour):
+            c = wp.clamp((rho[i] - rho_gas) / (rho_liquid - rho_gas), zero, one)
         out[i] = c
         complement[i] = one - c
 
