@@ -69,6 +69,29 @@ def test_a_static_droplet_holds_the_laplace_pressure_and_stays_still():
     assert circularity(sim.liquid_positions(), m.l0) > 0.99
 
 
+def test_the_density_colour_brings_the_laplace_jump_of_the_smoothed_droplet_within_2_5_percent():
+    # Given the circular droplet of R = 10 l0 in gas (density smoothing on, the default) with the
+    # csf force's colour from the smoothed densities, run for 2 s (201 steps)
+    sc = droplet(40)
+    sc.numerics.csf_colour = "density"
+    sim = Simulation(sc, "cpu")
+    m = sim.model
+    r_eff = math.sqrt(m.liquid.sum() / math.pi) * m.l0
+    jumps, t = [], 0.0
+    while t < 2.0:
+        t = sim.step().time
+        x = sim.fluid_positions()[:, :2]
+        p = sim.state.pressure.numpy()[: m.n_fluid]
+        r = np.linalg.norm(x - 0.5, axis=1)
+        if t >= 1.0:
+            jumps.append(p[m.liquid & (r < 0.5 * R)].mean()
+                         - p[~m.liquid & (r > 1.5 * R) & (r < 0.45)].mean())
+    # then the jump averaged over the second second is sigma / R within 2.5 % (measured +1.3 %;
+    # the phase colour gives +3.6 %: the smoothing's pressure in the first gas shells, read by
+    # the pmin gradient, docs/validation.md issue 12)
+    assert float(np.mean(jumps)) == pytest.approx(1.0 / r_eff, rel=0.025)
+
+
 def test_the_potential_model_conserves_momentum_and_has_the_lattice_tension():
     # The coefficient gives a work of separation of 2 sigma per area on the ideal lattice
     l0, re = 0.02, 3.1 * 0.02
