@@ -281,6 +281,16 @@ class Scene:
         return len({p.density for p in self.phases if p.name in used and p.kind != "solid"}) > 1
 
     @property
+    def harmonic_viscosity(self) -> bool:
+        """True when the fluid phases painted differ in density or in kinematic viscosity: the
+        viscous term is then the harmonic-mean form (method.md M16), which keeps the stress
+        across an interface continuous; one fluid, or fluids alike in both, keep the plain
+        nu lap u."""
+        used = {b.phase for b in self.blocks}
+        fluids = [p for p in self.phases if p.name in used and p.kind != "solid"]
+        return self.variable_density or len({p.kinematic_viscosity for p in fluids}) > 1
+
+    @property
     def velocity_scale(self) -> float:
         """max(sqrt(2 g H), largest initial block speed): the flow's speed scale (m/s)."""
         g = math.sqrt(sum(c * c for c in self.gravity))

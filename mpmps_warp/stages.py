@@ -133,7 +133,7 @@ def explicit_forces(ctx: StepContext) -> list:
         return [Stage("gravity", lambda: _launch(k, m.n_fluid, ctx, [
             st.positions, st.velocities, g, sc.step], [sc.x_pred, sc.v_pred]),
             ("positions", "velocities", "dt"), ("x*", "u*"), (k,))]
-    k = make_viscosity_gravity_kernel(m.kernel, s, "cells", m.variable_density)
+    k = make_viscosity_gravity_kernel(m.kernel, s, "cells", ctx.scene.harmonic_viscosity)
     prm = explicit_params_struct(s)()
     prm.re, prm.lap_coef, prm.gravity = s(m.re_laplacian), s(m.laplacian_coefficient), \
         m.vec(*m.gravity)
@@ -306,10 +306,13 @@ def correction(ctx: StepContext) -> list:
     pmin = st.pressure  # unused by the pmin gradient
     if num.pressure_gradient == "cmps":
         pmin = wp.zeros(m.n_pressure, dtype=s, device=m.device)
-        kmin = make_pressure_minimum_kernel(m.kernel, s, num.wall_boundary)
+        ctx.extra["p_min"] = (pmin, x)
+        # the mirror pressures with the gradient's densities (smoothed in a variable-density scene)
+        kmin = make_pressure_minimum_kernel(m.kernel, s, num.wall_boundary, m.variable_density)
+        density = (rho,) if m.variable_density else (a.phase, a.phase_density)
         stages.append(Stage("pressure minimum", lambda: _launch(kmin, m.n_pressure, ctx, [
-            ctx.grid.id, unknowns, x, st.pressure, a.phase, a.phase_density, unknowns, re, g],
-            [pmin]), ("x*", "pressure", "grid"), ("p_min",), (kmin,)))
+            ctx.grid.id, unknowns, x, st.pressure, *density, unknowns, re, g],
+            [pmin]), ("x*", "pressure", "grid", "rho~"), ("p_min",), (kmin,)))
     stages.append(Stage("pressure correction", lambda: _launch(k, m.n_total, ctx, [
         ctx.grid.id, m.n_fluid, x, v, st.pressure, pmin, a.phase, a.phase_density, unknowns, re,
         coef, g, m.dim, rho, m.n_fluid, sc.step, st.free_surface], [st.positions, st.velocities]),
@@ -341,7 +344,9 @@ def shifting(ctx: StepContext) -> Stage | None:
     if num.shifting == "none":
         return None
     m, st = ctx.model, ctx.state
-    compute, apply = make_shifting_kernels(m.kernel, m.scalar)
+    gas = ctx.scene.has_gas  # the liquid only: gas particles are not shifted
+    compute, apply = make_shifting_kernels(m.kernel, m.scalar, gas)
+    phases = (m.arrays.phase, m.arrays.phase_kind) if gas else ()
     shift = wp.zeros(m.n_fluid, dtype=m.vec, device=m.device)
     s = m.scalar
     re = s(m.re_number_density)
@@ -349,8 +354,8 @@ def shifting(ctx: StepContext) -> Stage | None:
     limit = s(0.2 * m.l0)
 
     def launch():
-        _launch(compute, m.n_fluid, ctx, [ctx.grid.id, st.positions, st.free_surface, m.n_fluid,
-                                          re, coef, limit], [shift])
+        _launch(compute, m.n_fluid, ctx, [ctx.grid.id, st.positions, st.free_surface, *phases,
+                                          m.n_fluid, re, coef, limit], [shift])
         _launch(apply, m.n_fluid, ctx, [shift], [st.positions])
 
     return Stage("particle shifting", launch, ("positions", "free_surface", "grid"),
@@ -485,9 +490,10 @@ def absorber(ctx: StepContext) -> Stage | None:
     if zone is None:
         return None
     m, st, sc, s = ctx.model, ctx.state, ctx.scratch, ctx.model.scalar
-    k = make_damping_kernel(s)
-    inputs = [st.positions, s(zone.x_start), s(1.0 / (zone.x_end - zone.x_start)),
-              s(zone.coefficient), sc.step]
+    gas = ctx.scene.has_gas  # the liquid only: gas particles are left alone
+    k = make_damping_kernel(s, gas)
+    inputs = [st.positions, *((m.arrays.phase, m.arrays.phase_kind) if gas else ()),
+              s(zone.x_start), s(1.0 / (zone.x_end - zone.x_start)), s(zone.coefficient), sc.step]
     return Stage("absorber", lambda: _launch(k, m.n_fluid, ctx, inputs, [st.velocities]),
                  ("positions", "velocities", "dt"), ("velocities",), (k,))
 

@@ -7,7 +7,14 @@ the implicit (never sign-reversing) form of du/dt = -c s^2 u, i.e. of u *= 1 - c
 relaxation zones of Mayer et al. 1998 and the sponge layers of Israeli & Orszag 1981 use the same
 smooth growth from 0 at the zone's start, so the incident wave meets no sudden change of
 medium and is damped before it reaches the end wall and after it comes back from it).
-Thread i = liquid particle i; particles outside the zone are left bit for bit as they were.
+Thread i = fluid particle i; particles outside the zone are left bit for bit as they were.
+
+Only the liquid is damped. The zone is there to absorb the liquid's waves (their orbital
+velocities) before they reflect; a gas above them carries no wave to absorb, and a sponge on it
+would hold the air in the zone still against the moving surface below it, an interfacial drag
+the scene did not ask for (and, in a closed tank, a momentum sink the pressure equation has to
+fight). So in a scene that paints a gas (``liquid_only``) gas particles are skipped, left bit
+for bit; a scene without a gas keeps the kernel without the phase test.
 """
 
 import functools
@@ -15,11 +22,14 @@ import functools
 import warp as wp
 
 from .common import vec_type
+from .multiphase import LIQUID
 
 
 @functools.lru_cache(maxsize=None)
-def make_damping_kernel(scalar):
+def make_damping_kernel(scalar, liquid_only: bool = False):
     vec = vec_type(scalar)
+    if liquid_only:
+        return _make_liquid_damping_kernel(scalar)
 
     @wp.kernel(module="unique")
     def damp_velocity(x: wp.array(dtype=vec), x_start: scalar, inv_length: scalar,
@@ -32,3 +42,22 @@ def make_damping_kernel(scalar):
             v[i] = v[i] / (scalar(1.0) + coefficient * scalar(step[0]) * s * s)
 
     return damp_velocity
+
+
+def _make_liquid_damping_kernel(scalar):
+    vec = vec_type(scalar)
+
+    @wp.kernel(module="unique")
+    def damp_liquid_velocity(x: wp.array(dtype=vec), phase: wp.array(dtype=wp.int32),
+                             kind: wp.array(dtype=wp.int32), x_start: scalar, inv_length: scalar,
+                             coefficient: scalar, step: wp.array(dtype=wp.float64),
+                             v: wp.array(dtype=vec)):
+        i = wp.tid()
+        if kind[phase[i]] != LIQUID:
+            return
+        s = (x[i][0] - x_start) * inv_length
+        if s > scalar(0.0):
+            s = wp.min(s, scalar(1.0))
+            v[i] = v[i] / (scalar(1.0) + coefficient * scalar(step[0]) * s * s)
+
+    return damp_liquid_velocity

@@ -94,11 +94,26 @@ def pressure_funcs(kernel_name: str, scalar, boundary: str = "wall_layer",
 
 
 @functools.lru_cache(maxsize=None)
-def make_pressure_minimum_kernel(kernel_name: str, scalar, boundary: str = "wall_layer"):
+def make_pressure_minimum_kernel(kernel_name: str, scalar, boundary: str = "wall_layer",
+                                 variable_density: bool = False):
     """p_min,i of the first ``count`` particles, stored (the CMPS gradient needs it for every
-    neighbour)."""
+    neighbour). With the mirror boundaries a solid neighbour enters with p_i + rho_i g . r_ij:
+    rho_i the phase density, or with ``variable_density`` the PPE's (smoothed) density of
+    particle i (the ``rho`` array), as the PPE rows and the gradient take it."""
     vec = vec_type(scalar)
     neighbour_pmin, _ = pressure_funcs(kernel_name, scalar, boundary)
+    if variable_density:
+        @wp.kernel(module="unique")
+        def pressure_minimum_rho(grid: wp.uint64, count: int, x: wp.array(dtype=vec),
+                                 p: wp.array(dtype=scalar), rho: wp.array(dtype=scalar),
+                                 n_unknowns: int, re: scalar, gravity: vec,
+                                 pmin_out: wp.array(dtype=scalar)):
+            i = wp.tid()
+            if i >= count:
+                return
+            pmin_out[i] = neighbour_pmin(grid, x, p, n_unknowns, re, rho[i] * gravity, i)
+
+        return pressure_minimum_rho
 
     @wp.kernel(module="unique")
     def pressure_minimum(grid: wp.uint64, count: int, x: wp.array(dtype=vec),

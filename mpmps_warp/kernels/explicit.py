@@ -5,9 +5,11 @@ Eq. 12, 13; docs/method.md section 4, step 1).
     x*_i = x_i + dt u*_i
 
 nu_i is the kinematic viscosity of particle i's phase; the Laplacian uses the Laplacian radius.
-With several fluid phases (``multiphase``) the viscous term is (1/rho_i) sum_j mu_ij (u_j - u_i) w
-times 2d/(lambda n0), with the harmonic mean mu_ij = 2 mu_i mu_j / (mu_i + mu_j) of the dynamic
-viscosities across an interface (mu_ij = mu_i beside a wall: no-slip walls as in one phase).
+With fluid phases that differ in density or viscosity (``multiphase``, chosen by
+``Scene.harmonic_viscosity``: two liquids of one density and different viscosities get it too)
+the viscous term is (1/rho_i) sum_j mu_ij (u_j - u_i) w times 2d/(lambda n0), with the
+harmonic mean mu_ij = 2 mu_i mu_j / (mu_i + mu_j) of the dynamic viscosities across an interface
+(mu_ij = mu_i beside a wall: no-slip walls as in one phase).
 Without viscosity (``Physics(viscosity=False)``) the stage is the gravity-only kernel, with no
 neighbour search. dt is read from the device array ``step[0]`` that the time-step controller
 fills (time_step.py), so the step can be replayed as a CUDA graph with a new dt.

@@ -16,6 +16,12 @@ corrected positions, which differ from them by dt |u'| (a small fraction of l0).
 
 ``shift_compute`` writes the shifts into a buffer; ``shift_apply`` adds them, so every particle
 sees its neighbours' unshifted positions.
+
+Only liquid particles are shifted: the scheme, and its free-surface treatment, are of the liquid
+(a gas region has no free surface of its own, and shifting it across the interface would blur the
+phases). In a scene that paints a gas (``liquid_only``) a gas particle gets no shift, bit for bit
+where it was; it still counts as a neighbour of the liquid (the concentration is of all
+particles). A scene without a gas keeps the kernel without the phase test.
 """
 
 import functools
@@ -23,11 +29,12 @@ import functools
 import warp as wp
 
 from .common import grid_point_func, vec_type
+from .multiphase import LIQUID
 from .operators import make_operators
 
 
 @functools.lru_cache(maxsize=None)
-def make_shifting_kernels(kernel_name: str, scalar):
+def make_shifting_kernels(kernel_name: str, scalar, liquid_only: bool = False):
     vec = vec_type(scalar)
     ops = make_operators(kernel_name, scalar)
     grid_point = grid_point_func(scalar)
@@ -55,9 +62,37 @@ def make_shifting_kernels(kernel_name: str, scalar):
         if length > zero:
             shift[i] = dr
 
+    compute = shift_compute
+    if liquid_only:  # a scene with a gas: the liquid only
+        @wp.kernel(module="unique")
+        def shift_compute_liquid(grid: wp.uint64, x: wp.array(dtype=vec),
+                                 free_surface: wp.array(dtype=wp.int32),
+                                 phase: wp.array(dtype=wp.int32), kind: wp.array(dtype=wp.int32),
+                                 n_fluid: int, re: scalar, coef: scalar, limit: scalar,
+                                 shift: wp.array(dtype=vec)):
+            i = wp.tid()
+            shift[i] = vec()
+            if free_surface[i] != 0 or kind[phase[i]] != LIQUID:
+                return
+            xi = x[i]
+            query = wp.hash_grid_query(grid, grid_point(xi), wp.float32(re))
+            j = int(0)
+            while wp.hash_grid_query_next(query, j):
+                if j < n_fluid:
+                    if free_surface[j] != 0 and wp.length(x[j] - xi) < re:
+                        return
+            dr = ops.concentration_gradient_sum(grid, x, re, i) * (-coef)
+            length = wp.length(dr)
+            if length > limit:
+                dr = dr * (limit / length)
+            if length > zero:
+                shift[i] = dr
+
+        compute = shift_compute_liquid
+
     @wp.kernel(module="unique")
     def shift_apply(shift: wp.array(dtype=vec), x: wp.array(dtype=vec)):
         i = wp.tid()
         x[i] = x[i] + shift[i]
 
-    return shift_compute, shift_apply
+    return compute, shift_apply
