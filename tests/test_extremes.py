@@ -229,5 +229,8 @@ def test_ten_seconds_of_still_water(tmp_path):
     bottom = x[:, 1] < 0.02  # the effective surface lies half a spacing below the top edge
     expected = 1000.0 * 9.81 * (0.1 - 0.5 * m.l0 - x[bottom, 1])
     assert abs(p[bottom].mean() / expected.mean() - 1) < 0.1  # measured -5 %
-    # spurious currents (no particle shifting): measured up to 0.32 m/s, a fifth of sqrt(2 g H)
-    assert rec.max_speed < 0.25 * sqrt_2gh(scene)
+    # spurious currents (no particle shifting): their largest speed over the 10 s is chaotic.
+    # Measured 0.23-0.44 sqrt(2 g H) for dt_max 0.0098-0.0102 s with the SciPy CG and with the
+    # host CG (round-off alone moved dt_max = 0.01 from 0.23 to 0.29), so the bound sits above
+    # that spread; the energy and containment checks above are the strict ones
+    assert rec.max_speed < 0.5 * sqrt_2gh(scene)

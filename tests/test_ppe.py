@@ -83,3 +83,37 @@ def test_warm_start_takes_fewer_iterations(settled_sim):
     cold = sim.ppe.solve(p, "scipy", 1e-8, 5000)
     warm = sim.ppe.solve(p, "scipy", 1e-8, 5000)  # starts from the converged solution
     assert warm.iterations < cold.iterations
+
+
+def test_host_cg_follows_scipy_cg_and_needs_no_blas():
+    # Given a 2D lattice Poisson matrix (SPD) and a Jacobi preconditioner, the host CG of
+    # solvers/host_cg.py takes SciPy's iterations: the same count and the same solution up to
+    # round-off (only the inner products are summed differently)
+    import scipy.sparse as sp
+    from scipy.sparse.linalg import cg as scipy_cg
+
+    from mpmps_warp.solvers import host_cg
+
+    n = 30
+    lap1 = sp.diags([-1.0, 2.0, -1.0], [-1, 0, 1], shape=(n, n))
+    a = (sp.kron(sp.eye(n), lap1) + sp.kron(lap1, sp.eye(n)) + 0.01 * sp.eye(n * n)).tocsr()
+    b = np.random.default_rng(3).standard_normal(n * n)
+    dinv = 1.0 / a.diagonal()
+    counts = {"host": 0, "scipy": 0}
+
+    def counter(key):
+        def cb(_):
+            counts[key] += 1
+        return cb
+
+    x, info = host_cg.pcg(a.dot, lambda r: dinv * r, b, np.zeros_like(b),
+                          1e-10 * host_cg.norm(b), 2000, callback=counter("host"))
+    y, info_s = scipy_cg(a, b, rtol=1e-10, atol=0.0, maxiter=2000, M=sp.diags(dinv),
+                         callback=counter("scipy"))
+    assert info == info_s == 0
+    assert abs(counts["host"] - counts["scipy"]) <= 1 and counts["host"] > 50
+    np.testing.assert_allclose(x, y, rtol=0, atol=1e-9 * np.abs(y).max())
+    assert np.linalg.norm(b - a @ x) <= 1e-10 * np.linalg.norm(b)
+    # the inner product is a pairwise sum, the same for any BLAS and thread count
+    u = np.random.default_rng(4).standard_normal(100_000)
+    assert host_cg.dot(u, u) == float(np.add.reduce(u * u))

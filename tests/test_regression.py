@@ -1,19 +1,22 @@
 """Regression reference: the engine's state after N steps, byte for byte.
 
-The references in tests/data/regression/ were produced by commit 18a9b23 (before the engine
-restructuring, issue "Engine structure") on the CPU device with warp-lang 1.19.0 and SciPy CG,
-numpy 2.4 / scipy 1.17. A change that is meant to leave results alone must reproduce them
-exactly; a change that alters the physics on purpose regenerates them with
-``python tools/regression.py --update`` and says so in its commit message.
+The references in tests/data/regression/ were first produced by commit 18a9b23 (before the
+engine restructuring, issue "Engine structure") on the CPU device with warp-lang 1.19.0 and SciPy
+CG, numpy 2.4 / scipy 1.17, and reproduced exactly by the restructured engine. They were
+regenerated once, deliberately, when the host solver's inner products left the BLAS
+(solvers/host_cg.py): SciPy CG's OpenBLAS ddot summed in an order that depended on the thread
+count, so the bytes held only for two threads. Against the 18a9b23 references the new ones
+differ by round-off grown over the steps (max |dx|): 1.7e-12 m (2D, 300 steps), 2.8e-17 m (3D,
+10 steps), 1.5e-15 m (no viscosity or collisions), 1.8e-8 m (Koshizuka-Oka kernel with the
+density source, whose pressure amplifies round-off: 8.6e-5 of p_max), 0 (float32, fixed dt). A
+change that is meant to leave results alone must reproduce them exactly; a change that alters
+the physics on purpose regenerates them with ``python tools/regression.py --update`` and says so
+in its commit message.
 
 The cases cover the default 2D dam break (the acceptance case: 300 steps), the 3D path and the
 variants chosen when kernels are generated (weight function, source term, switched-off stages,
-float32 and a fixed dt).
-
-Bytes depend on the BLAS too: SciPy CG's dot products go through OpenBLAS, whose threaded ddot
-sums in another order with another thread count. The references hold with OpenBLAS's default
-on the 2-core CI machine (two threads); with ``OMP_NUM_THREADS=1`` the 3D case differs by
-2.8e-17 m in the positions (measured), i.e. rounding, not physics.
+float32 and a fixed dt). The bytes no longer depend on the BLAS thread count (tested below with
+one thread in a subprocess).
 """
 
 from __future__ import annotations
@@ -41,3 +44,22 @@ def test_state_matches_reference_byte_for_byte(name):
         if a.tobytes() != b.tobytes():
             diff = np.max(np.abs(a.astype(np.float64) - b.astype(np.float64)))
             pytest.fail(f"{name}: {field} differs from the reference (max |diff| = {diff:.3g})")
+
+
+def test_state_does_not_depend_on_the_blas_thread_count():
+    # the in-process test above runs with the machine's default threads; here one thread
+    import os
+    import subprocess
+    import sys
+
+    code = ("import numpy as np, warp as wp; wp.config.quiet = True\n"
+            "from mpmps_warp.validation.regression import run_case\n"
+            "st = run_case('dambreak3d_10')\n"
+            f"ref = np.load({str(DATA / 'dambreak3d_10.npz')!r})\n"
+            "print(all(np.array_equal(st[k], ref[k]) for k in ('positions', 'velocities', "
+            "'pressure')))")
+    env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
+                          cwd=Path(__file__).resolve().parents[1])
+    assert proc.returncode == 0, proc.stderr[-600:]
+    assert proc.stdout.strip().splitlines()[-1] == "True"

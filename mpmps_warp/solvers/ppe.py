@@ -22,8 +22,9 @@ Solvers (``numerics.ppe_solver``):
   no host round trip and can sit inside the captured step; the iteration count and the residual
   stay on the device until the step's read-back. Elsewhere (CPU) the host checks the residual
   every ``CHECK_EVERY`` iterations.
-- ``scipy``: ``scipy.sparse.linalg.cg`` with the same preconditioner on the same entries copied to
-  the host as CSR. Warp's CG on the CPU device runs single-threaded and is 74-138x slower on the
+- ``scipy``: conjugate gradients on the host (solvers/host_cg.py: SciPy's CG iteration with
+  inner products that do not depend on the BLAS thread count) with the same preconditioner on the
+  same entries copied to the host as SciPy CSR. Warp's CG on the CPU device runs single-threaded and is 74-138x slower on the
   same matrices (results/bench_ppe_cpu.json), so ``auto`` picks ``warp`` on CUDA and ``scipy`` on
   the CPU.
 
@@ -52,6 +53,7 @@ import warp as wp
 import warp.sparse as wps
 
 from ..kernels.assembly import LAYOUTS, SLICE, assembly_params_struct, make_assembly_kernel
+from . import host_cg
 from .multigrid import CellMultigrid, FineMatrix
 from .sell import make_compact_kernel, make_sell_mv
 
@@ -409,34 +411,34 @@ class PressureSystem:
                                       float(atol2.numpy()[0]), tol)
 
     def _solve_scipy(self, p, tol, maxiter) -> SolveInfo:
-        import scipy.sparse as sp
-        from scipy.sparse.linalg import cg
-
         a, b = self.to_scipy()
-        bnorm = float(np.linalg.norm(b))
+        bnorm = host_cg.norm(b)
         if bnorm == 0.0:
             p.zero_()
             return SolveInfo(0, 0.0, True)
         x0 = p.numpy().astype(np.float64)
         if self.multigrid is None:
-            m = sp.diags(1.0 / a.diagonal())
+            dinv = 1.0 / a.diagonal()
+
+            def psolve(r):
+                return dinv * r
         else:
             self.setup_preconditioner()
-            m = self.multigrid.host_operator(a)
+            psolve = self.multigrid.host_operator(a).matvec
         count = [0]
 
         def _count(_):
             count[0] += 1
 
-        # scipy stops on its recursively updated residual; convergence is judged on the true
+        # CG stops on its recursively updated residual; convergence is judged on the true
         # one, ||b - A x|| / ||b||, and CG restarts from x while that is above the tolerance
         # (a tolerance below round-off then ends at maxiter, not as a false "converged")
         x = x0
         while True:
             before = count[0]
-            x, _ = cg(a, b, x0=x, rtol=tol, atol=0.0, maxiter=maxiter - count[0], M=m,
-                      callback=_count)
-            residual = float(np.linalg.norm(b - a @ x)) / bnorm
+            x, _ = host_cg.pcg(a.dot, psolve, b, x, tol * bnorm, maxiter - count[0],
+                               callback=_count)
+            residual = host_cg.norm(b - a @ x) / bnorm
             if residual <= tol or count[0] >= maxiter or count[0] == before:
                 break
         wp.copy(p, wp.array(x, dtype=self.scalar, device=self.device))
