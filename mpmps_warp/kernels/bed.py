@@ -8,7 +8,9 @@ kernels/multiphase.py (Schiller & Naumann 1935), the grain as the dispersed body
 
     Re_ij = |u_j - u_i| d / nu_i,   f = 1 + 0.15 Re^0.687 (Re <= 1000),  0.44 Re / 24 above,
     tau   = rho_s d^2 / (18 mu_i),  c_ij = alpha rho_s f / tau = 3 pi mu_i d f / l0^3,
-    alpha = (pi d^3 / 6) / l0^3     (the grain's share of its bed particle's volume),
+    alpha = (pi d^3 / 6) / l0^3     (the grain's share of its bed particle's volume; l0^3 in 2D
+                                     too: the grain's drag is a force, not one per unit depth, so
+                                     the 2D section is a slice of the 3D bed, method.md M24),
 
 discretised as the paper's Eq. 10, du_i = dt d/n0 sum_j (c_ij / rho_i)(u_j - u_i) w_ij
 (gradient radius), and integrated implicitly with f from the velocities before the stage, which
