@@ -186,7 +186,8 @@ def build_model(scene: Scene, particles: ParticleSet, device, precision: str) ->
     phase_viscosity = np.array([p.kinematic_viscosity for p in scene.phases], dtype=np.float64)
     n_pressure = particles.n_fluid + particles.n_wall
     rho = phase_density[particles.phase[:n_pressure]].copy()
-    rho[particles.n_fluid:] = liquids[0].density  # wall rows use the liquid's density
+    # wall rows use the liquid's density (variable density: only where no fluid is near them)
+    rho[particles.n_fluid:] = liquids[0].density
     arrays = ModelArrays(
         phase=wp.array(particles.phase, dtype=wp.int32, device=device),
         phase_density=wp.array(phase_density, dtype=scalar, device=device),

@@ -197,12 +197,13 @@ def interphase(ctx: StepContext) -> list | None:
 
 def density_smoothing(ctx: StepContext) -> Stage | None:
     """Variable density only: the PPE's and the gradient's densities, smoothed across the
-    interface (numerics.density_smoothing) or each particle's own."""
+    interface (numerics.density_smoothing) or each fluid particle's own; a wall-layer particle
+    takes the density of the fluid around it either way (kernels/multiphase.py)."""
     m = ctx.model
     ctx.extra["rho"] = m.arrays.ppe_density
-    if not (m.variable_density and ctx.scene.numerics.density_smoothing):
+    if not m.variable_density:
         return None
-    k = make_density_smoothing_kernel(m.scalar)
+    k = make_density_smoothing_kernel(m.scalar, bool(ctx.scene.numerics.density_smoothing))
     out = ctx.extra["rho"] = wp.zeros(m.n_pressure, dtype=m.scalar, device=m.device)
     x, a = ctx.x_star, m.arrays
     return Stage("density smoothing", lambda: _launch(k, m.n_pressure, ctx, [

@@ -45,9 +45,12 @@ The kernel also writes the Jacobi preconditioner 1 / A_ii.
 
 ``variable_density`` (scenes with fluids of different densities, e.g. water and air; method.md
 section 5): every row is divided by its density and each coupling carries the pair's inverse
-density, a_ij 2 / (rho_i + rho_j) (the variable-density Laplacian of nabla . (1/rho nabla p)); a
-pair of a fluid particle and a wall particle uses the fluid particle's density, so the wall holds
-gas and liquid alike. The source loses its rho_i factor, the compressibility term becomes
+density, a_ij 2 / (rho_i + rho_j) (the variable-density Laplacian of nabla . (1/rho nabla p)),
+wall-layer particles included: a wall particle's rho is the density of the fluid around it
+(kernels/multiphase.py), so the wall holds gas and liquid alike. (With the fluid particle's
+density for a fluid-wall pair, a wall row beside the interface couples 830 times more strongly to
+the gas than to the liquid and takes the gas's pressure: the liquid at the contact line is pushed
+into the wall, issue 11.) The source loses its rho_i factor, the compressibility term becomes
 kappa / dt^2 and the mirror wall term a_ij g . r_ij. The matrix stays symmetric. ``rho`` is then
 the (smoothed, stages.py) density of each pressure particle.
 
@@ -125,12 +128,9 @@ def pair_inverse_density_func(scalar):
     @wp.func
     def pair_inverse_density(rho: wp.array(dtype=scalar), n_fluid: int, i: int,
                              j: int) -> scalar:
-        """2 / (rho_i + rho_j) of two fluid particles; 1 / rho of the fluid one beside a wall."""
-        if i < n_fluid and j < n_fluid:
-            return scalar(2.0) / (rho[i] + rho[j])
-        if i < n_fluid:
-            return one / rho[i]
-        return one / rho[j]
+        """2 / (rho_i + rho_j) of any two pressure particles, fluid or wall (a wall-layer
+        particle's rho is that of the fluid around it, kernels/multiphase.py)."""
+        return scalar(2.0) / (rho[i] + rho[j])
 
     return pair_inverse_density
 

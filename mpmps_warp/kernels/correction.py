@@ -83,8 +83,8 @@ def pressure_funcs(kernel_name: str, scalar, boundary: str = "wall_layer",
                     if wp.static(cmps):
                         factor = pi + pj - hat_i - hat_j
                     if wp.static(variable):
-                        inv = scalar(1.0) / rho[i]
-                        if j < n_fluid:
+                        inv = scalar(1.0) / rho[i]  # a solid neighbour's mirror pressure
+                        if not solid:  # fluid or wall layer: the PPE's pair density
                             inv = scalar(2.0) / (rho[i] + rho[j])
                         factor = factor * inv
                     grad += rij * (factor * w / r2)
@@ -145,8 +145,8 @@ def make_correction_kernel(kernel_name: str, scalar, order: str = "cells",
     l0 = 0.015 m threw a jet out of the domain at t = 0.67 s), and wherever C_i is near
     singular);
     ``variable_density``: -(1/rho) grad p as d/n0 sum_j (p_j - p_min,i) 2/(rho_i + rho_j)
-    r_ij/|r_ij|^2 w (the pair's inverse density as in the PPE, kernels/assembly.py; the fluid
-    particle's own density beside a solid)."""
+    r_ij/|r_ij|^2 w (the pair's inverse density as in the PPE, kernels/assembly.py, wall-layer
+    neighbours included; the fluid particle's own density beside a solid of mirror pressure)."""
     if gradient not in GRADIENTS:
         raise ValueError(f"unknown pressure gradient {gradient!r}; use one of {GRADIENTS}")
     vec = vec_type(scalar)

@@ -7,8 +7,10 @@ of a variable-density scene use, for each fluid particle,
     rho~_i = (rho_i + sum_{j fluid} rho_j w~_ij) / (1 + sum_{j fluid} w~_ij),
     w~ = (1 - q^2)^3, q = r / r_e (number-density radius),
 
-so the density jumps from 1000 to 1.2 kg/m^3 over about two particle spacings instead of one;
-wall particles keep their PPE density.
+so the density jumps from 1000 to 1.2 kg/m^3 over about two particle spacings instead of one.
+A wall-layer particle takes the density of the fluid around it, rho~_w = sum_{j fluid} rho_j w~_wj /
+sum_{j fluid} w~_wj (with or without the fluid's smoothing), and every pair of the PPE and the
+gradient, wall pairs included, couples with 2 / (rho~_i + rho~_j) (kernels/assembly.py).
 
 Interphase exchange between a liquid particle i and a gas particle j (the "pair"; the gas, the
 lighter phase, is the carrier c and the liquid the dispersed phase d), each an equal and opposite
@@ -39,7 +41,11 @@ LIQUID, GAS, SOLID = 0, 1, 2
 
 
 @functools.lru_cache(maxsize=None)
-def make_density_smoothing_kernel(scalar):
+def make_density_smoothing_kernel(scalar, smooth_fluid: bool = True):
+    """rho~ of every pressure particle. Fluid: (M15) (``smooth_fluid``) or its own phase density.
+    Wall layer: the fluid around it, sum_F rho_j w~_wj / sum_F w~_wj (its PPE density where no
+    fluid is within r_e), so a wall beside the liquid carries the liquid's density, a wall beside
+    the gas the gas's, and one at the contact line the interface's (method.md (M13))."""
     vec = vec_type(scalar)
     grid_point = grid_point_func(scalar)
 
@@ -48,12 +54,16 @@ def make_density_smoothing_kernel(scalar):
                        phase_density: wp.array(dtype=scalar), ppe_density: wp.array(dtype=scalar),
                        n_fluid: int, re: scalar, out: wp.array(dtype=scalar)):
         i = wp.tid()
-        if i >= n_fluid:
-            out[i] = ppe_density[i]
-            return
         xi = x[i]
-        num = phase_density[phase[i]]
-        den = scalar(1.0)
+        fluid = i < n_fluid
+        num = scalar(0.0)
+        den = scalar(0.0)
+        if fluid:
+            num = phase_density[phase[i]]
+            den = scalar(1.0)
+            if wp.static(not smooth_fluid):
+                out[i] = num
+                return
         query = wp.hash_grid_query(grid, grid_point(xi), wp.float32(re))
         j = int(0)
         while wp.hash_grid_query_next(query, j):
@@ -64,7 +74,10 @@ def make_density_smoothing_kernel(scalar):
                     w = a * a * a
                     num += w * phase_density[phase[j]]
                     den += w
-        out[i] = num / den
+        if den > scalar(0.0):
+            out[i] = num / den
+        else:
+            out[i] = ppe_density[i]
 
     return smooth_density
 
