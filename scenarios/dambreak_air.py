@@ -31,10 +31,13 @@ def scene(dim: int = 2, l0: float = 0.01) -> Scene:
                 FluidBlock("water", zero, (COLUMN_WIDTH,) + side + (COLUMN_HEIGHT,))],
         tank=Tank(zero, top, open_top=False),
         t_end=1.0,
-        # Courant 0.1: at the default 0.2 the 2D run stops at t = 0.91 s (runaway velocity
-        # 41 m/s, five particles named in the error); 0.15 and 0.1 reach
-        # t = 1 s (measured, results/air/dambreak_air_2d_courant.log)
-        numerics=Numerics(l0=l0, courant=0.1),
+        # Courant 0.05: at the default 0.2 the 2D run stops at t = 0.91 s (runaway velocity
+        # 41 m/s, five particles named in the error); 0.15 and 0.1 reached t = 1 s
+        # (results/air/dambreak_air_2d_courant.log) until round-off changes of the host CG
+        # (cdea606) made 0.1 stop at t = 0.30-0.32 s; 0.05 reaches t = 1 s with and without
+        # the wall-density fix 7f7911a (results/air/dambreak_air_2d_courant_2026-12-15.log):
+        # at 0.1 the case is marginal, not robust
+        numerics=Numerics(l0=l0, courant=0.05),
         physics=Physics(drag=True),
         probes=[SurgeFront("front_position")],
         description="Dam break in a closed tank full of air (liquid and gas in one PPE)",
