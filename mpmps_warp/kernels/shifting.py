@@ -40,6 +40,25 @@ def make_shifting_kernels(kernel_name: str, scalar, liquid_only: bool = False):
     grid_point = grid_point_func(scalar)
     zero = scalar(0.0)
 
+    @wp.func
+    def shift_of(grid: wp.uint64, x: wp.array(dtype=vec), free_surface: wp.array(dtype=wp.int32),
+                 n_fluid: int, re: scalar, coef: scalar, limit: scalar, i: int) -> vec:
+        """The shift of particle i (not flagged itself): 0 beside a flagged fluid neighbour."""
+        xi = x[i]
+        query = wp.hash_grid_query(grid, grid_point(xi), wp.float32(re))
+        j = int(0)
+        while wp.hash_grid_query_next(query, j):
+            if j < n_fluid:
+                if free_surface[j] != 0 and wp.length(x[j] - xi) < re:
+                    return vec()
+        dr = ops.concentration_gradient_sum(grid, x, re, i) * (-coef)
+        length = wp.length(dr)
+        if length > limit:
+            dr = dr * (limit / length)
+        if length > zero:
+            return dr
+        return vec()
+
     @wp.kernel(module="unique")
     def shift_compute(grid: wp.uint64, x: wp.array(dtype=vec),
                       free_surface: wp.array(dtype=wp.int32), n_fluid: int, re: scalar,
@@ -48,19 +67,7 @@ def make_shifting_kernels(kernel_name: str, scalar, liquid_only: bool = False):
         shift[i] = vec()
         if free_surface[i] != 0:
             return
-        xi = x[i]
-        query = wp.hash_grid_query(grid, grid_point(xi), wp.float32(re))
-        j = int(0)
-        while wp.hash_grid_query_next(query, j):
-            if j < n_fluid:
-                if free_surface[j] != 0 and wp.length(x[j] - xi) < re:
-                    return
-        dr = ops.concentration_gradient_sum(grid, x, re, i) * (-coef)
-        length = wp.length(dr)
-        if length > limit:
-            dr = dr * (limit / length)
-        if length > zero:
-            shift[i] = dr
+        shift[i] = shift_of(grid, x, free_surface, n_fluid, re, coef, limit, i)
 
     compute = shift_compute
     if liquid_only:  # a scene with a gas: the liquid only
@@ -74,19 +81,7 @@ def make_shifting_kernels(kernel_name: str, scalar, liquid_only: bool = False):
             shift[i] = vec()
             if free_surface[i] != 0 or kind[phase[i]] != LIQUID:
                 return
-            xi = x[i]
-            query = wp.hash_grid_query(grid, grid_point(xi), wp.float32(re))
-            j = int(0)
-            while wp.hash_grid_query_next(query, j):
-                if j < n_fluid:
-                    if free_surface[j] != 0 and wp.length(x[j] - xi) < re:
-                        return
-            dr = ops.concentration_gradient_sum(grid, x, re, i) * (-coef)
-            length = wp.length(dr)
-            if length > limit:
-                dr = dr * (limit / length)
-            if length > zero:
-                shift[i] = dr
+            shift[i] = shift_of(grid, x, free_surface, n_fluid, re, coef, limit, i)
 
         compute = shift_compute_liquid
 
