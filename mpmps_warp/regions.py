@@ -60,18 +60,15 @@ def _contains(region, pts: np.ndarray, l0: float) -> np.ndarray:
     if isinstance(region, FluidSphere):
         d = np.linalg.norm(pts - np.asarray(region.centre, dtype=np.float64), axis=1)
         return d <= region.radius * (1.0 + 1e-12)
-    if isinstance(region, FluidWaveBlock):
-        lo = np.asarray(region.lower, dtype=np.float64)
-        count = np.maximum(np.round((np.asarray(region.upper) - lo) / l0), 1.0)
-        up = lo + count * l0
-        inside = np.all((pts[:, :-1] > lo[:-1] - 1e-9 * l0) & (pts[:, :-1] < up[:-1] + 1e-9 * l0),
-                        axis=1)
-        return inside & (pts[:, -1] > lo[-1] - 1e-9 * l0) & (pts[:, -1] < region.top(pts[:, 0]))
     lo = np.asarray(region.lower, dtype=np.float64)
     # the block's own points: from its lower corner, whole layers (as block_points fills it)
     count = np.maximum(np.round((np.asarray(region.upper) - lo) / l0), 1.0)
     up = lo + count * l0
-    return np.all((pts > lo - 1e-9 * l0) & (pts < up + 1e-9 * l0), axis=1)
+    above, below = pts > lo - 1e-9 * l0, pts < up + 1e-9 * l0
+    if isinstance(region, FluidWaveBlock):  # its top is the cosine, not the box's upper face
+        return (np.all(above, axis=1) & np.all(below[:, :-1], axis=1)
+                & (pts[:, -1] < region.top(pts[:, 0])))
+    return np.all(above & below, axis=1)
 
 
 def paint(scene: Scene) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -277,8 +277,12 @@ class Scene:
     def variable_density(self) -> bool:
         """True when the fluid phases painted have more than one density (the variable-density
         PPE and gradient are generated then; a single-density scene keeps the plain ones)."""
+        return len({p.density for p in self._painted_fluids()}) > 1
+
+    def _painted_fluids(self) -> list:
+        """The fluid (liquid and gas) phases that some block paints."""
         used = {b.phase for b in self.blocks}
-        return len({p.density for p in self.phases if p.name in used and p.kind != "solid"}) > 1
+        return [p for p in self.phases if p.name in used and p.kind != "solid"]
 
     @property
     def harmonic_viscosity(self) -> bool:
@@ -286,9 +290,8 @@ class Scene:
         viscous term is then the harmonic-mean form (method.md M16), which keeps the stress
         across an interface continuous; one fluid, or fluids alike in both, keep the plain
         nu lap u."""
-        used = {b.phase for b in self.blocks}
-        fluids = [p for p in self.phases if p.name in used and p.kind != "solid"]
-        return self.variable_density or len({p.kinematic_viscosity for p in fluids}) > 1
+        return self.variable_density or len(
+            {p.kinematic_viscosity for p in self._painted_fluids()}) > 1
 
     @property
     def velocity_scale(self) -> float:

@@ -28,36 +28,35 @@ from .multiphase import LIQUID
 @functools.lru_cache(maxsize=None)
 def make_damping_kernel(scalar, liquid_only: bool = False):
     vec = vec_type(scalar)
+
+    @wp.func
+    def damped(x: vec, v: vec, x_start: scalar, inv_length: scalar, coefficient: scalar,
+               dt: scalar) -> vec:
+        """v after one step in the zone (unchanged before its start)."""
+        s = (x[0] - x_start) * inv_length
+        if s > scalar(0.0):
+            s = wp.min(s, scalar(1.0))
+            return v / (scalar(1.0) + coefficient * dt * s * s)
+        return v
+
     if liquid_only:
-        return _make_liquid_damping_kernel(scalar)
+        @wp.kernel(module="unique")
+        def damp_liquid_velocity(x: wp.array(dtype=vec), phase: wp.array(dtype=wp.int32),
+                                 kind: wp.array(dtype=wp.int32), x_start: scalar,
+                                 inv_length: scalar, coefficient: scalar,
+                                 step: wp.array(dtype=wp.float64), v: wp.array(dtype=vec)):
+            i = wp.tid()
+            if kind[phase[i]] != LIQUID:
+                return
+            v[i] = damped(x[i], v[i], x_start, inv_length, coefficient, scalar(step[0]))
+
+        return damp_liquid_velocity
 
     @wp.kernel(module="unique")
     def damp_velocity(x: wp.array(dtype=vec), x_start: scalar, inv_length: scalar,
                       coefficient: scalar, step: wp.array(dtype=wp.float64),
                       v: wp.array(dtype=vec)):
         i = wp.tid()
-        s = (x[i][0] - x_start) * inv_length
-        if s > scalar(0.0):
-            s = wp.min(s, scalar(1.0))
-            v[i] = v[i] / (scalar(1.0) + coefficient * scalar(step[0]) * s * s)
+        v[i] = damped(x[i], v[i], x_start, inv_length, coefficient, scalar(step[0]))
 
     return damp_velocity
-
-
-def _make_liquid_damping_kernel(scalar):
-    vec = vec_type(scalar)
-
-    @wp.kernel(module="unique")
-    def damp_liquid_velocity(x: wp.array(dtype=vec), phase: wp.array(dtype=wp.int32),
-                             kind: wp.array(dtype=wp.int32), x_start: scalar, inv_length: scalar,
-                             coefficient: scalar, step: wp.array(dtype=wp.float64),
-                             v: wp.array(dtype=vec)):
-        i = wp.tid()
-        if kind[phase[i]] != LIQUID:
-            return
-        s = (x[i][0] - x_start) * inv_length
-        if s > scalar(0.0):
-            s = wp.min(s, scalar(1.0))
-            v[i] = v[i] / (scalar(1.0) + coefficient * scalar(step[0]) * s * s)
-
-    return damp_liquid_velocity
