@@ -5,7 +5,9 @@
 set -e
 [ -d $HOME/site/warp ] && exit 0
 mkdir -p $HOME/site
-if ls $HOME/dw/wx.* >/dev/null 2>&1; then
+if ls $HOME/dw/wy.* >/dev/null 2>&1; then
+  cat $HOME/dw/wy.* | xz -d | tar -C $HOME/site -xf -
+elif ls $HOME/dw/wx.* >/dev/null 2>&1; then
   cat $HOME/dw/wx.* | xz -d | tar -C $HOME/site -xf -
 else
   cat $HOME/dw/part.* | tar -C $HOME/dw -xf -
