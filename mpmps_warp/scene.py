@@ -23,6 +23,7 @@ PHASE_KINDS = ("liquid", "gas", "solid")
 KERNELS = ("koshizuka_oka", "shakibaeinia_jin")
 PPE_SOLVERS = ("auto", "warp", "scipy")
 PRECISIONS = ("auto", "float32", "float64")
+PPE_MATRIX_PRECISIONS = ("auto", "float32")
 SOURCE_TERMS = ("density", "mixed", "hs", "ecs")
 PRECONDITIONERS = ("jacobi", "multigrid", "multigrid_additive")
 WALL_BOUNDARIES = ("wall_layer", "wet_wall", "mirror")
@@ -178,6 +179,10 @@ class Numerics:
                                                     "V-cycle's coarse levels, added)")
     ppe_max_iterations: int = setting(5000, "1", "CG iteration limit")
     precision: str = setting("auto", "-", "float32 | float64 | auto (= float64)")
+    ppe_matrix_precision: str = setting(
+        "auto", "-", "auto (the PPE matrix in the precision) | float32 (mixed precision: the PPE "
+        "matrix stored in float32, its rows summed and the CG's vectors and inner products in "
+        "the precision; solvers/ppe.py)")
     collision_distance: float = setting(0.5, "l0", "Koshizuka et al. 1998 collision model; 0 "
                                                    "disables it")
     restitution: float = setting(0.2, "1", "coefficient of restitution of the collision model")

@@ -230,7 +230,9 @@ class Simulation:
                                   domain=(m.domain_lower, m.domain_upper, m.dim),
                                   laplacian=num.laplacian, dim=m.dim,
                                   variable_density=m.variable_density, n_fluid=m.n_fluid,
-                                  launcher=self.launcher)
+                                  launcher=self.launcher,
+                                  matrix_scalar=(wp.float32 if num.ppe_matrix_precision ==
+                                                 "float32" else None))
 
         self.dt_max = (num.dt_max if num.dt_max is not None
                        else num.courant * m.l0 / scene.velocity_scale)

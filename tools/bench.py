@@ -80,7 +80,10 @@ def dambreak_scene(dim: int, particles: float, tol: float | None = None,
     scene.numerics.l0 = 0.15 / k
     if tol is not None:
         scene.numerics.ppe_tolerance = tol
-    if precision is not None:
+    if precision == "mixed":  # float64 vectors, the PPE matrix in float32 (issue 14)
+        scene.numerics.precision = "float64"
+        scene.numerics.ppe_matrix_precision = "float32"
+    elif precision is not None:
         scene.numerics.precision = precision
     if solver is not None:
         scene.numerics.ppe_solver = solver
@@ -110,12 +113,15 @@ def copy_bandwidth(device, nbytes: int = 1 << 30, repeats: int = 20) -> float:
     return 2.0 * n * 4 / float(np.median(times))
 
 
-def cg_bytes_per_iteration(n_rows: int, nnz: int, scalar_bytes: int, offsets: bool = True) -> int:
+def cg_bytes_per_iteration(n_rows: int, nnz: int, scalar_bytes: int, offsets: bool = True,
+                           value_bytes: int | None = None) -> int:
     """Fewest bytes one Jacobi-preconditioned CG iteration of Warp's CG moves (see module doc):
-    the stored entries (value + column index), the row counts (and the row offsets of the BSR
-    layout) once, and 19 vector reads/writes."""
+    the stored entries (value + column index; values of ``value_bytes``, default
+    ``scalar_bytes``), the row counts (and the row offsets of warp.sparse's BSR product) once,
+    and 19 vector reads/writes."""
     index = (8 if offsets else 4) * n_rows
-    return nnz * (4 + scalar_bytes) + index + 19 * n_rows * scalar_bytes
+    vb = scalar_bytes if value_bytes is None else value_bytes
+    return nnz * (4 + vb) + index + 19 * n_rows * scalar_bytes
 
 
 def device_memory(device) -> dict:
@@ -189,7 +195,9 @@ def bench_one(args) -> dict:
     # PPE bandwidth
     sbytes = 4 if sim.scalar is wp.float32 else 8
     rows = sim.ppe.n_rows
-    bpi = cg_bytes_per_iteration(rows, nnz, sbytes, offsets=sim.ppe.layout == "bsr")
+    vbytes = 4 if sim.ppe.matrix_scalar is wp.float32 else 8
+    bpi = cg_bytes_per_iteration(rows, nnz, sbytes, value_bytes=vbytes,
+                                 offsets=sim.ppe.layout == "bsr" and not sim.ppe.mixed)
     mg = sim.ppe.multigrid
     if mg is not None:  # one V-cycle instead of the 3 Jacobi vector passes
         bpi += mg.bytes_per_cycle(nnz) - 3 * rows * sbytes
@@ -211,7 +219,9 @@ def bench_one(args) -> dict:
         "particles_requested": args.particles[0],
         "fluid": m.n_fluid, "wall": m.n_wall, "dummy": m.n_dummy, "pressure_rows": m.n_pressure,
         "total": m.n_total,
-        "precision": sim.scalar.__name__, "solver": sim.solver, "graph": sim.use_graph,
+        "precision": (sim.scalar.__name__ if not sim.ppe.mixed
+                      else f"{sim.scalar.__name__}+{sim.ppe.matrix_scalar.__name__} matrix"),
+        "solver": sim.solver, "graph": sim.use_graph,
         "preconditioner": sim.ppe.preconditioner, "ppe_setup_ms": setup_ms,
         "multigrid_levels": mg.sizes() if mg is not None else None,
         "multigrid_dropped_cells": mg.dropped() if mg is not None else None,
@@ -494,8 +504,9 @@ def main(argv=None) -> int:
                    help="steps with stage timers (default: --steps)")
     p.add_argument("--probe-every", type=int, default=10)
     p.add_argument("--tol", type=float, default=None, help="PPE relative tolerance (default 1e-6)")
-    p.add_argument("--precision", choices=("auto", "float32", "float64"), nargs="+",
-                   default=[None], help="one or several (side by side)")
+    p.add_argument("--precision", choices=("auto", "float32", "float64", "mixed"), nargs="+",
+                   default=[None], help="one or several (side by side); mixed: float64 with the "
+                   "PPE matrix in float32 (numerics.ppe_matrix_precision)")
     p.add_argument("--preconditioner", choices=("jacobi", "multigrid", "multigrid_additive"), nargs="+",
                    default=[None], help="PPE preconditioner(s), side by side (default: scene's)")
     p.add_argument("--solver", choices=("auto", "warp", "scipy"), default=None)

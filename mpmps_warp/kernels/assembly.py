@@ -58,8 +58,9 @@ the (smoothed, stages.py) density of each pressure particle.
 (2010, 2D; 2012, 3D): a_ij = c k(r_ij), k = w'' + (d - 3) w'/r, with c normalised on the ideal
 lattice (model.hl_coefficient; the lap_coef parameter carries c).
 
-Variants chosen when the kernel is generated: weight function, precision, source, layout and the
-thread order (``cells``: launch over all grid points; ``rows``: thread i builds row i, which keeps
+Variants chosen when the kernel is generated: weight function, precision, the stored entries'
+type (``value_type``: float32 for the mixed-precision PPE, every sum still in the precision's
+type), source, layout and the thread order (``cells``: launch over all grid points; ``rows``: thread i builds row i, which keeps
 a SELL slice's writes coalesced on a GPU).
 """
 
@@ -138,8 +139,9 @@ def pair_inverse_density_func(scalar):
 @functools.lru_cache(maxsize=None)
 def make_assembly_kernel(kernel_name: str, scalar, source: str, layout: str, order: str,
                          boundary: str = "wall_layer", laplacian: str = "standard",
-                         dim: int = 3, variable_density: bool = False):
+                         dim: int = 3, variable_density: bool = False, value_type=None):
     _check_variants(boundary, source, layout)
+    vtype = scalar if value_type is None else value_type  # the stored entries' type
     vec = vec_type(scalar)
     weight = make_weight(kernel_name, scalar)
     coupling = make_hl_weight(kernel_name, scalar, dim) if laplacian == "hl" else weight
@@ -162,7 +164,7 @@ def make_assembly_kernel(kernel_name: str, scalar, source: str, layout: str, ord
     def assemble_ppe(grid: wp.uint64, x: wp.array(dtype=vec), v: wp.array(dtype=vec),
                      n: wp.array(dtype=scalar), free_surface: wp.array(dtype=wp.int32),
                      rho: wp.array(dtype=scalar), prm: Params, step: wp.array(dtype=wp.float64),
-                     columns: wp.array(dtype=int), values: wp.array(dtype=scalar),
+                     columns: wp.array(dtype=int), values: wp.array(dtype=vtype),
                      row_counts: wp.array(dtype=int), rhs: wp.array(dtype=scalar),
                      inv_diag: wp.array(dtype=scalar), overflow: wp.array(dtype=int),
                      thread_offset: int, thread_stride: int):
@@ -172,7 +174,7 @@ def make_assembly_kernel(kernel_name: str, scalar, source: str, layout: str, ord
         base = row_base(i, prm.row_capacity)
         if free_surface[i] != 0:
             columns[base] = i
-            values[base] = one
+            values[base] = vtype(one)
             row_counts[i] = 1
             rhs[i] = zero
             inv_diag[i] = one
@@ -215,7 +217,7 @@ def make_assembly_kernel(kernel_name: str, scalar, source: str, layout: str, ord
                     if free_surface[j] == 0:
                         if count < prm.row_capacity:
                             columns[base + count * stride] = j
-                            values[base + count * stride] = -a
+                            values[base + count * stride] = vtype(-a)
                         count += 1
             else:
                 if wp.static(mirror):
@@ -223,7 +225,7 @@ def make_assembly_kernel(kernel_name: str, scalar, source: str, layout: str, ord
                     if w > zero:
                         wall_term += prm.lap_coef * w * wp.dot(prm.gravity, rij)
         columns[base] = i
-        values[base] = diag
+        values[base] = vtype(diag)
         row_counts[i] = wp.min(count, prm.row_capacity)
         scale = rho[i]  # the row's density factor (1 in the variable-density form)
         if wp.static(variable):

@@ -112,7 +112,7 @@ class CellMultigrid:
     def __init__(self, n_rows: int, scalar, device, *, lower, upper, dim: int, re: float,
                  layout: str, omega: float = OMEGA, weight: float = OVERCORRECTION,
                  additive: bool = False, cell_factor: float = CELL_FACTOR,
-                 coarsest: int = COARSEST, occupancy: int | None = None):
+                 coarsest: int = COARSEST, occupancy: int | None = None, value_type=None):
         if not cell_factor > 1.0:
             raise ValueError("cell_factor must exceed 1 (coarse couplings beyond one cell)")
         if not (0.0 < omega < 1.0 and weight > 0.0):
@@ -141,10 +141,16 @@ class CellMultigrid:
         self.x0 = wp.zeros(self.n_rows, dtype=scalar, device=self.device)
         self.r0 = wp.zeros(self.n_rows, dtype=scalar, device=self.device)
         self._keys = mk.make_fine_keys(scalar)
-        self._galerkin = {lay: mk.make_galerkin(lay, scalar, self.dim)
-                          for lay in {layout, "bsr"}}
-        self._residual = {lay: mk.make_residual(lay, scalar) for lay in {layout, "bsr"}}
-        self._sweep = {lay: mk.make_sweep(lay, scalar) for lay in {layout, "bsr"}}
+        # the fine level's kernels read the PPE matrix (entries in value_type: float32 in mixed
+        # precision), the coarse levels' their own bsr rows in scalar
+        vt = scalar if value_type is None else value_type
+        self.value_type = vt
+        self._galerkin = {"fine": mk.make_galerkin(layout, scalar, self.dim, vt),
+                          "coarse": mk.make_galerkin("bsr", scalar, self.dim)}
+        self._residual = {"fine": mk.make_residual(layout, scalar, vt),
+                          "coarse": mk.make_residual("bsr", scalar)}
+        self._sweep = {"fine": mk.make_sweep(layout, scalar, vt),
+                       "coarse": mk.make_sweep("bsr", scalar)}
         self._restrict, self._prolong = mk.make_restrict(scalar), mk.make_prolong(scalar)
         self._first = mk.make_jacobi_first(scalar)
         self._dense = mk.make_dense_kernels(scalar)
@@ -192,6 +198,7 @@ class CellMultigrid:
         restrict 1) and the aggregate and member indices (8 n B); the dense coarsest product.
         The additive form reads no matrix at the fine level: D^-1 b, P^T b, + P e (7 passes)."""
         sb = 4 if self.scalar is wp.float32 else 8
+        fine_vb = 4 if self.value_type is wp.float32 else 8  # the fine matrix's entries
         entries = [int(fine_entries)] + [
             int(lv.row_counts.numpy()[: int(lv.count.numpy()[0])].sum()) for lv in self.levels]
         total = 0
@@ -199,7 +206,8 @@ class CellMultigrid:
             if level == 0 and self.additive:
                 total += 7 * n * sb + 8 * n
             else:
-                total += 2 * (e * (4 + sb) + 4 * n) + 13 * n * sb + 8 * n
+                vb = fine_vb if level == 0 else sb
+                total += 2 * (e * (4 + vb) + 4 * n) + 13 * n * sb + 8 * n
         return total + self.n_dense * self.n_dense * sb
 
     def dropped(self) -> int:
@@ -216,7 +224,7 @@ class CellMultigrid:
         """Aggregates, Galerkin levels and the coarsest inverse of the current matrix."""
         s = self.scalar
         lower = mk.vec_type(s)(*(float(v) for v in self.lower))
-        src = (fine.layout, fine.capacity, fine.columns, fine.values, fine.row_counts)
+        src = ("fine", fine.capacity, fine.columns, fine.values, fine.row_counts)
         prev = None
         for lv in self.levels:
             lv.far.zero_()
@@ -234,11 +242,11 @@ class CellMultigrid:
             self._launch(mk.segments, lv.n_src, [lv.keys, lv.rows, lv.seg, lv.n_src, lv.sentinel,
                                                  lv.cap, lv.agg, lv.start, lv.end, lv.cells,
                                                  lv.dims, lv.coords, lv.count, lv.dropped])
-            layout, cap, cols, vals, counts = src
-            self._launch(self._galerkin[layout], lv.cap, [
+            which, cap, cols, vals, counts = src
+            self._launch(self._galerkin[which], lv.cap, [
                 cap, cols, vals, counts, lv.agg, lv.rows, lv.start, lv.end, lv.coords,
                 lv.count, lv.columns, lv.values, lv.row_counts, lv.inv_diag, lv.far])
-            src = ("bsr", self.slots, lv.columns, lv.values, lv.row_counts)
+            src = ("coarse", self.slots, lv.columns, lv.values, lv.row_counts)
             prev = lv
         cholesky, inverse, _ = self._dense
         c = self.levels[-1]
@@ -253,9 +261,10 @@ class CellMultigrid:
         or with ``additive`` D^-1 b + w P (V-cycle of the coarse levels)(P^T b)."""
         s = self.scalar
         y = z if y is None else y
-        mats = [(fine.layout, fine.capacity, fine.columns, fine.values, fine.row_counts,
+        mats = [("fine", fine.capacity, fine.columns, fine.values, fine.row_counts,
                  fine.inv_diag, self.n_rows)]
-        mats += [("bsr", self.slots, lv.columns, lv.values, lv.row_counts, lv.inv_diag, lv.cap)
+        mats += [("coarse", self.slots, lv.columns, lv.values, lv.row_counts, lv.inv_diag,
+                  lv.cap)
                  for lv in self.levels[:-1]]
         vecs = SimpleNamespace(rhs=[b] + [lv.b for lv in self.levels],
                                xs=[self.x0] + [lv.x for lv in self.levels],
@@ -279,10 +288,10 @@ class CellMultigrid:
         depth = len(self.levels)
         zero = s(0.0)
         for l in range(first, depth):  # down: pre-smooth, residual, restrict
-            layout, cap, cols, vals, counts, dinv, n = mats[l]
+            which, cap, cols, vals, counts, dinv, n = mats[l]
             lv = self.levels[l]
             self._launch(self._first, n, [dinv, om, rhs[l], xs[l], zero, xs[l]])
-            self._launch(self._residual[layout], n, [cap, cols, vals, counts, rhs[l], xs[l],
+            self._launch(self._residual[which], n, [cap, cols, vals, counts, rhs[l], xs[l],
                                                      rs[l]])
             self._launch(self._restrict, lv.cap, [rs[l], lv.rows, lv.start, lv.end, lv.count,
                                                   rhs[l + 1]])
@@ -290,10 +299,10 @@ class CellMultigrid:
                                                     self.inverse, rhs[depth], xs[depth]])
         result = xs[depth]
         for l in range(depth - 1, first - 1, -1):  # up: prolong, post-smooth
-            layout, cap, cols, vals, counts, dinv, n = mats[l]
+            which, cap, cols, vals, counts, dinv, n = mats[l]
             self._launch(self._prolong, n, [result, self.levels[l].agg, s(self.weight), xs[l]])
             out, yy, a, bb = (rs[l], rs[l], s(1.0), zero) if l else out0
-            self._launch(self._sweep[layout], n, [cap, cols, vals, counts, dinv, om, rhs[l],
+            self._launch(self._sweep[which], n, [cap, cols, vals, counts, dinv, om, rhs[l],
                                                   xs[l], yy, a, bb, out])
             result = out
         return result

@@ -137,8 +137,10 @@ def segments(keys: wp.array(dtype=int), rows: wp.array(dtype=int), seg: wp.array
 
 
 @functools.lru_cache(maxsize=None)
-def make_galerkin(layout: str, scalar, dim: int):
-    """Coarse row a = sum over its members i of row i of the source matrix, column j -> agg[j]."""
+def make_galerkin(layout: str, scalar, dim: int, value_type=None):
+    """Coarse row a = sum over its members i of row i of the source matrix, column j -> agg[j]
+    (source entries stored in ``value_type``, default ``scalar``; the coarse rows in ``scalar``)."""
+    vtype = scalar if value_type is None else value_type
     src_base, stride = row_access(layout)
     out_base = row_base_func("bsr")
     slots = 3 ** dim
@@ -146,7 +148,7 @@ def make_galerkin(layout: str, scalar, dim: int):
 
     @wp.kernel(module="unique")
     def galerkin(src_capacity: int, src_columns: wp.array(dtype=int),
-                 src_values: wp.array(dtype=scalar), src_counts: wp.array(dtype=int),
+                 src_values: wp.array(dtype=vtype), src_counts: wp.array(dtype=int),
                  agg: wp.array(dtype=int), members: wp.array(dtype=int),
                  start: wp.array(dtype=int), end: wp.array(dtype=int),
                  coords: wp.array(dtype=wp.vec3i), count: wp.array(dtype=int),
@@ -182,7 +184,7 @@ def make_galerkin(layout: str, scalar, dim: int):
                 if wp.static(dim == 3):
                     slot += 9 * (o[2] + 1)
                 columns[base + slot] = b
-                values[base + slot] += src_values[row + e * stride]
+                values[base + slot] += scalar(src_values[row + e * stride])
         n = int(0)
         diag = zero
         for s in range(slots):
@@ -245,30 +247,33 @@ def make_jacobi_first(scalar):
 
 
 @functools.lru_cache(maxsize=None)
-def make_row_residual(layout: str, scalar):
-    """``wp.func`` (i, ...) -> b_i - (A x)_i of row i of a padded matrix in ``layout``."""
+def make_row_residual(layout: str, scalar, value_type=None):
+    """``wp.func`` (i, ...) -> b_i - (A x)_i of row i of a padded matrix in ``layout`` (entries
+    stored in ``value_type``, default ``scalar``; the sum in ``scalar``)."""
+    vtype = scalar if value_type is None else value_type
     base_of, stride = row_access(layout)
 
     @wp.func
     def row_residual(i: int, capacity: int, columns: wp.array(dtype=int),
-                     values: wp.array(dtype=scalar), row_counts: wp.array(dtype=int),
+                     values: wp.array(dtype=vtype), row_counts: wp.array(dtype=int),
                      b: wp.array(dtype=scalar), x: wp.array(dtype=scalar)):
         base = base_of(i, capacity)
         acc = b[i]
         for k in range(row_counts[i]):
             slot = base + k * stride
-            acc -= values[slot] * x[columns[slot]]
+            acc -= scalar(values[slot]) * x[columns[slot]]
         return acc
 
     return row_residual
 
 
 @functools.lru_cache(maxsize=None)
-def make_residual(layout: str, scalar):
-    row_residual = make_row_residual(layout, scalar)
+def make_residual(layout: str, scalar, value_type=None):
+    vtype = scalar if value_type is None else value_type
+    row_residual = make_row_residual(layout, scalar, value_type)
 
     @wp.kernel(module="unique")
-    def residual(capacity: int, columns: wp.array(dtype=int), values: wp.array(dtype=scalar),
+    def residual(capacity: int, columns: wp.array(dtype=int), values: wp.array(dtype=vtype),
                  row_counts: wp.array(dtype=int), b: wp.array(dtype=scalar),
                  x: wp.array(dtype=scalar), r: wp.array(dtype=scalar)):
         i = wp.tid()
@@ -278,12 +283,13 @@ def make_residual(layout: str, scalar):
 
 
 @functools.lru_cache(maxsize=None)
-def make_sweep(layout: str, scalar):
-    row_residual = make_row_residual(layout, scalar)
+def make_sweep(layout: str, scalar, value_type=None):
+    vtype = scalar if value_type is None else value_type
+    row_residual = make_row_residual(layout, scalar, value_type)
     plus_scaled = make_plus_scaled(scalar)
 
     @wp.kernel(module="unique")
-    def sweep(capacity: int, columns: wp.array(dtype=int), values: wp.array(dtype=scalar),
+    def sweep(capacity: int, columns: wp.array(dtype=int), values: wp.array(dtype=vtype),
               row_counts: wp.array(dtype=int), inv_diag: wp.array(dtype=scalar), omega: scalar,
               b: wp.array(dtype=scalar), x: wp.array(dtype=scalar), y: wp.array(dtype=scalar),
               alpha: scalar, beta: scalar, out: wp.array(dtype=scalar)):

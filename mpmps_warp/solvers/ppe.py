@@ -10,6 +10,13 @@ of the same entries (``layout``):
   CPU default.
 - ``sell``: SELL-32 (solvers/sell.py), one thread per row with coalesced reads. The CUDA default.
 
+Mixed precision (``matrix_scalar = float32`` under a float64 ``scalar``,
+``numerics.ppe_matrix_precision``): the assembly sums every row in float64 and stores its entries
+rounded to float32; the products, the CG's vectors and inner products and the Jacobi diagonal stay
+in float64 (the multigrid's fine level reads the float32 entries, its coarse levels are float64).
+CG then solves the float32-rounded system A' p = b to the tolerance in its float64 residual;
+A' differs from A by a relative 6e-8 per entry, far below the discretisation's error.
+
 A row longer than the capacity is reported through ``overflow`` (read with the step's report);
 the stepper then redoes the step after :meth:`PressureSystem.grow`.
 
@@ -56,7 +63,7 @@ from ..kernels.assembly import LAYOUTS, SLICE, assembly_params_struct, make_asse
 from . import host_cg
 from .multigrid import CellMultigrid, FineMatrix
 from ..cpu_threads import SplitLauncher
-from .sell import make_compact_kernel, make_sell_mv
+from .sell import make_compact_kernel, make_padded_mv
 
 SOLVERS = ("warp", "scipy")
 PRECONDITIONERS = ("jacobi", "multigrid", "multigrid_additive")
@@ -135,9 +142,14 @@ class PressureSystem:
                  order: str | None = None, spmv_tile: int = 0, boundary: str = "wall_layer",
                  preconditioner: str = "jacobi", domain: tuple | None = None,
                  laplacian: str = "standard", dim: int = 3, variable_density: bool = False,
-                 n_fluid: int = 0, launcher: SplitLauncher | None = None):
+                 n_fluid: int = 0, launcher: SplitLauncher | None = None,
+                 matrix_scalar=None):
         self.n_rows = int(n_rows)
         self.scalar = scalar
+        # the stored entries' type: scalar, or float32 under a float64 scalar (mixed precision:
+        # the entries rounded once after a float64 assembly, every product summed in float64)
+        self.matrix_scalar = scalar if matrix_scalar is None else matrix_scalar
+        self.mixed = self.matrix_scalar is not scalar
         self.device = wp.get_device(device)
         # the assembly and the CSR copy, over CPU threads (cpu_threads.py; one by default)
         self.launcher = SplitLauncher(self.device, 1) if launcher is None else launcher
@@ -149,8 +161,11 @@ class PressureSystem:
         self.boundary = boundary
         self.assembly_kernel = make_assembly_kernel(kernel_name, scalar, source, self.layout,
                                                     self.order, boundary, laplacian, dim,
-                                                    variable_density)
-        self._sell_mv = make_sell_mv(scalar) if self.layout == "sell" else None
+                                                    variable_density, self.matrix_scalar)
+        # warp.sparse.bsr_mv serves the bsr layout in one precision; the SELL layout and a
+        # mixed-precision matrix take the padded product (solvers/sell.py)
+        self._padded_mv = (make_padded_mv(self.layout, scalar, self.matrix_scalar)
+                         if self.layout == "sell" or self.mixed else None)
         self.constants = constants
         self.params = assembly_params_struct(scalar)()
         for key, value in constants.__dict__.items():
@@ -182,16 +197,16 @@ class PressureSystem:
     def kernels(self) -> tuple:
         """The Warp kernels this system launches."""
         mg = self.multigrid.kernels if self.multigrid is not None else ()
-        compact = make_compact_kernel(self.layout, self.scalar)  # the host solvers' CSR copy
-        return tuple(k for k in (self.assembly_kernel, self._sell_mv, *mg, compact)
+        compact = make_compact_kernel(self.layout, self.matrix_scalar)  # the host CSR copy
+        return tuple(k for k in (self.assembly_kernel, self._padded_mv, *mg, compact)
                      if k is not None)
 
     def _allocate(self, row_capacity: int) -> None:
         self.row_capacity = int(row_capacity)
         self.params.row_capacity = self.row_capacity
         if self.layout == "bsr":
-            self.matrix = wps.bsr_zeros(self.n_rows, self.n_rows, self.scalar, device=self.device,
-                                        row_capacity=self.row_capacity)
+            self.matrix = wps.bsr_zeros(self.n_rows, self.n_rows, self.matrix_scalar,
+                                        device=self.device, row_capacity=self.row_capacity)
         else:
             padded = -(-self.n_rows // SLICE) * SLICE
             slots = padded * self.row_capacity
@@ -200,7 +215,7 @@ class PressureSystem:
             self.matrix = SimpleNamespace(
                 nrow=self.n_rows, ncol=self.n_rows, row_capacity=self.row_capacity,
                 columns=wp.zeros(slots, dtype=int, device=self.device),
-                values=wp.zeros(slots, dtype=self.scalar, device=self.device),
+                values=wp.zeros(slots, dtype=self.matrix_scalar, device=self.device),
                 row_counts=wp.zeros(self.n_rows, dtype=int, device=self.device), offsets=None)
         self.generation += 1
         self._solve_graph = None  # references the old arrays
@@ -261,7 +276,7 @@ class PressureSystem:
         vals = np.empty(nnz, dtype=np.float64)
         m = self.matrix
         wrap = lambda a, t: wp.array(a, dtype=t, device=self.device, copy=False)  # noqa: E731
-        self.launcher(make_compact_kernel(self.layout, self.scalar), self.n_rows,
+        self.launcher(make_compact_kernel(self.layout, self.matrix_scalar), self.n_rows,
                       [self.row_capacity, m.columns, m.values, m.row_counts,
                        wrap(indptr, wp.int64), wrap(cols, wp.int32), wrap(vals, wp.float64)])
         return sp.csr_matrix((vals, cols, indptr), shape=(self.n_rows, self.n_rows))
@@ -284,7 +299,8 @@ class PressureSystem:
         lower, upper, dim = self._domain
         return CellMultigrid(self.n_rows, self.scalar, self.device, lower=lower, upper=upper,
                              dim=dim, re=self.constants.re, layout=self.layout,
-                             additive=self.preconditioner == "multigrid_additive")
+                             additive=self.preconditioner == "multigrid_additive",
+                             value_type=self.matrix_scalar)
 
     def with_preconditioner(self, name: str) -> "PressureSystem":
         """A view of this system (the same matrix, right-hand side and positions) solved with
@@ -326,9 +342,9 @@ class PressureSystem:
     # ------------------------------------------------------------------ Warp CG
     def _matvec(self, x, y, z, alpha, beta):
         """z = alpha A x + beta y with the current matrix (re-read at each call)."""
-        if self._sell_mv is not None:
+        if self._padded_mv is not None:
             m, s = self.matrix, self.scalar
-            wp.launch(self._sell_mv, dim=self.n_rows, device=self.device,
+            wp.launch(self._padded_mv, dim=self.n_rows, device=self.device,
                       inputs=[self.row_capacity, m.columns, m.values, m.row_counts, x, y,
                               s(alpha), s(beta)], outputs=[z])
             return

@@ -40,30 +40,35 @@ def make_plus_scaled(scalar):
 
 
 @functools.lru_cache(maxsize=None)
-def make_sell_mv(scalar):
-    row_base = row_base_func("sell")
+def make_padded_mv(layout: str, scalar, value_type=None):
+    """z = alpha A x + beta y for a padded matrix in ``layout``, one thread per row; the
+    entries may be stored in ``value_type`` (float32 in mixed precision), the products and the
+    sum are in ``scalar``."""
+    vtype = scalar if value_type is None else value_type
+    base_of, stride = row_access(layout)
     plus_scaled = make_plus_scaled(scalar)
     zero = scalar(0.0)
 
     @wp.kernel(module="unique")
-    def sell_mv(row_capacity: int, columns: wp.array(dtype=int), values: wp.array(dtype=scalar),
-                row_counts: wp.array(dtype=int), x: wp.array(dtype=scalar),
-                y: wp.array(dtype=scalar), alpha: scalar, beta: scalar,
-                z: wp.array(dtype=scalar)):
+    def padded_mv(row_capacity: int, columns: wp.array(dtype=int), values: wp.array(dtype=vtype),
+                  row_counts: wp.array(dtype=int), x: wp.array(dtype=scalar),
+                  y: wp.array(dtype=scalar), alpha: scalar, beta: scalar,
+                  z: wp.array(dtype=scalar)):
         i = wp.tid()
-        base = row_base(i, row_capacity)
+        base = base_of(i, row_capacity)
         acc = zero
         for k in range(row_counts[i]):
-            slot = base + k * 32
-            acc += values[slot] * x[columns[slot]]
+            slot = base + k * stride
+            acc += scalar(values[slot]) * x[columns[slot]]
         z[i] = plus_scaled(alpha * acc, beta, y, i)
 
-    return sell_mv
+    return padded_mv
 
 
 @functools.lru_cache(maxsize=None)
 def make_compact_kernel(layout: str, scalar):
-    """Row i's used slots of a padded matrix -> CSR entries [offsets[i], offsets[i + 1])."""
+    """Row i's used slots of a padded matrix -> CSR entries [offsets[i], offsets[i + 1]);
+    ``scalar``: the type the entries are stored in."""
     base_of, stride = row_access(layout)
 
     @wp.kernel(module="unique")
