@@ -4,7 +4,7 @@
 cd "$(dirname "$0")/../.."
 export PYTHONPATH=$HOME/site:$PWD PYTHONUNBUFFERED=1
 GA="--set numerics.gradient_correction=True --set numerics.free_surface=asymmetry"
-run() { tag=$1; shift; echo "=== $tag"; timeout 170 python3 -m mpmps_warp scenarios/dambreak.py --device cuda:0 --quiet --failure-checkpoint none --series $OUT/$tag.csv "$@" 2>&1 | grep -E "error|simulated|wall time|throughput|PPE iter|guard|containment|energy at|front" ; }
+run() { tag=$1; shift; echo "=== $tag"; timeout 100 python3 -m mpmps_warp scenarios/dambreak.py --device cuda:0 --quiet --failure-checkpoint none --series $OUT/$tag.csv "$@" 2>&1 | grep -E "error|simulated|wall time|throughput|PPE iter|guard|containment|energy at|front" ; }
 {
 run default_l0.01
 run gc_asym_l0.01 $GA

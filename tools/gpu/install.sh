@@ -5,7 +5,9 @@
 set -e
 [ -d $HOME/site/warp ] && exit 0
 mkdir -p $HOME/site
-if ls $HOME/dw/wy.* >/dev/null 2>&1; then
+if ls $HOME/dw/wz.* >/dev/null 2>&1; then
+  cat $HOME/dw/wz.* | xz -d | tar -C $HOME/site -xf -
+elif ls $HOME/dw/wy.* >/dev/null 2>&1; then
   cat $HOME/dw/wy.* | xz -d | tar -C $HOME/site -xf -
 elif ls $HOME/dw/wx.* >/dev/null 2>&1; then
   cat $HOME/dw/wx.* | xz -d | tar -C $HOME/site -xf -
