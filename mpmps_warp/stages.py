@@ -54,7 +54,7 @@ from .kernels.correction import (make_clamp_kernel, make_correction_kernel,
                                  make_pressure_minimum_kernel)
 from .kernels.density import make_flag_count_kernel, make_number_density_kernel
 from .kernels.diagnostics import make_diagnostics_kernels
-from .kernels.diagnostics import REPORT_SIZE
+from .kernels.diagnostics import BLOCK, REPORT_SIZE
 from .kernels.explicit import (explicit_params_struct, make_gravity_kernel,
                                make_viscosity_gravity_kernel)
 from .kernels.absorber import make_damping_kernel
@@ -415,17 +415,24 @@ def shifting(ctx: StepContext) -> Stage | None:
 
 def diagnostics(ctx: StepContext) -> Stage:
     m, st, sc, ppe = ctx.model, ctx.state, ctx.scratch, ctx.ppe
-    diag, report = make_diagnostics_kernels(m.scalar)
+    blocks = wp.get_device(m.device).is_cuda  # block-reduced sums (kernels/diagnostics.py)
+    diag, report = make_diagnostics_kernels(m.scalar, blocks)
     lower, upper = m.vec(*m.domain_lower), m.vec(*m.domain_upper)
     volume, g, x_ref = wp.float64(m.l0 ** m.dim), wp.vec3d(*m.gravity), wp.vec3d(*m.tank_lower)
+    args = [st.positions, st.velocities, lower, upper, m.arrays.phase, m.arrays.phase_density,
+            volume, g, x_ref]
+    padded = -(-m.n_fluid // BLOCK) * BLOCK
 
     def launch():
         sc.speed2.zero_()
         sc.counts.zero_()
         sc.energy.zero_()
-        _launch(diag, m.n_fluid, ctx, [st.positions, st.velocities, lower, upper, m.arrays.phase,
-                                       m.arrays.phase_density, volume, g, x_ref],
-                [sc.speed2, sc.counts, sc.energy])
+        if blocks:
+            wp.launch(diag, dim=padded, inputs=[*args, m.n_fluid],
+                      outputs=[sc.speed2, sc.counts, sc.energy], block_dim=BLOCK,
+                      device=m.device)
+        else:
+            _launch(diag, m.n_fluid, ctx, args, [sc.speed2, sc.counts, sc.energy])
         if ctx.solve_info is None:
             iters, rnorm2, atol2 = ppe.device_result
         else:

@@ -261,3 +261,44 @@ def test_bench_tool_runs_on_the_cpu(tmp_path):
     # the stage timings are keyed by the engine's stage registry (plus the read-back and probe)
     assert set(r["stages_ms"]) == set(r["stage_names"]) | {"read-back", "probes/recording"}
     assert "PPE solve" in r["stage_names"] and "neighbour grid for the PPE" in r["stage_names"]
+
+
+@CUDA
+def test_block_reduced_diagnostics_match_the_per_particle_sums():
+    # Given 10,000 particles (not a multiple of the block) with one non-finite and two outside
+    from mpmps_warp.kernels.diagnostics import BLOCK, make_diagnostics_kernels
+
+    rng = np.random.default_rng(3)
+    n = 10_000
+    x = rng.uniform(0.0, 1.0, (n, 3))
+    v = rng.normal(0.0, 1.0, (n, 3))
+    x[17] = (2.0, 0.5, 0.5)
+    x[9_999] = (0.5, -1.0, 0.5)
+    v[4_321] = (np.nan, 0.0, 0.0)
+    phase = rng.integers(0, 2, n).astype(np.int32)
+    results = []
+    for blocks in (False, True):
+        diag, _ = make_diagnostics_kernels(wp.float64, blocks)
+        dev = "cuda:0"
+        arr = lambda a, t: wp.array(a, dtype=t, device=dev)  # noqa: E731
+        out = (wp.zeros(1, dtype=wp.float64, device=dev), wp.zeros(2, dtype=int, device=dev),
+               wp.zeros(2, dtype=wp.float64, device=dev))
+        args = [arr(x, wp.vec3d), arr(v, wp.vec3d), wp.vec3d(0, 0, 0), wp.vec3d(1, 1, 1),
+                arr(phase, wp.int32), arr(np.array([1000.0, 1.2]), wp.float64),
+                wp.float64(1e-6), wp.vec3d(0, 0, -9.81), wp.vec3d(0, 0, 0)]
+        if blocks:
+            wp.launch(diag, dim=-(-n // BLOCK) * BLOCK, inputs=[*args, n], outputs=list(out),
+                      block_dim=BLOCK, device=dev)
+        else:
+            wp.launch(diag, dim=n, inputs=args, outputs=list(out), device=dev)
+        results.append([o.numpy() for o in out])
+    # Then the largest |u|^2 and the counts are the same, the energies agree to round-off
+    (s0, c0, e0), (s1, c1, e1) = results
+    np.testing.assert_array_equal(s0, s1)
+    np.testing.assert_array_equal(c0, c1)
+    assert list(c0) == [1, 2]
+    np.testing.assert_allclose(e1, e0, rtol=1e-12)
+    finite = np.isfinite(v).all(axis=1)
+    mass = np.array([1000.0, 1.2])[phase] * 1e-6
+    kinetic = (0.5 * mass * (v ** 2).sum(axis=1))[finite].sum()
+    np.testing.assert_allclose(e1[1], kinetic, rtol=1e-12)

@@ -11,6 +11,13 @@ with its value at the start of the run.
 ``report`` packs these with the step's dt, the free-surface count, the PPE's row overflow,
 iteration count and residual, and the containment corrections (layout: the REPORT_* indices), and
 keeps |u|max on the device for the next step's time-step controller (time_step.py).
+
+On CUDA ``block_reduced=True`` gives the same sums reduced per block of ``BLOCK`` threads first
+(``wp.tile_sum`` / ``wp.tile_max``) and then added atomically, one add per block instead of one
+per particle: a million float64 atomic adds on one address serialise (3.6 ms of a 63 ms step at
+1e6 particles on an H100, docs/performance.md). The CPU keeps the per-particle kernel (its
+sequential sum, so CPU results stay bitwise as before); either way the float sums are the same
+up to their summation order.
 """
 
 import functools
@@ -33,11 +40,13 @@ REPORT_CONTAINED = 9  # fluid particles put back inside the tank by the containm
 REPORT_ENERGY = 10  # J (J/m in 2D), total kinetic + potential energy of the fluid
 REPORT_KINETIC = 11  # J (J/m in 2D), kinetic energy of the fluid
 REPORT_SIZE = 12  # the scene's device probes follow (kernels/probes.py)
+BLOCK = 256  # threads per block of the block-reduced kernel
 
 
 @functools.lru_cache(maxsize=None)
-def make_diagnostics_kernels(scalar):
+def make_diagnostics_kernels(scalar, block_reduced: bool = False):
     vec = vec_type(scalar)
+    block = BLOCK
 
     @wp.kernel(module="unique")
     def diagnostics(x: wp.array(dtype=vec), v: wp.array(dtype=vec), lower: vec, upper: vec,
@@ -68,6 +77,45 @@ def make_diagnostics_kernels(scalar):
             wp.atomic_add(out_counts, 1, 1)
 
     @wp.kernel(module="unique")
+    def diagnostics_blocks(x: wp.array(dtype=vec), v: wp.array(dtype=vec), lower: vec,
+                           upper: vec, phase: wp.array(dtype=wp.int32),
+                           phase_density: wp.array(dtype=scalar), volume: wp.float64,
+                           gravity: wp.vec3d, x_ref: wp.vec3d, n: int,
+                           out_speed2: wp.array(dtype=scalar),
+                           out_counts: wp.array(dtype=int),  # [non-finite, escaped]
+                           out_energy: wp.array(dtype=wp.float64)):  # [total, kinetic]
+        # launched over n rounded up to BLOCK: every thread reaches the tile operations
+        i = wp.tid()
+        s2 = scalar(0.0)
+        total = wp.float64(0.0)
+        kinetic = wp.float64(0.0)
+        if i < n:
+            xi = x[i]
+            vi = v[i]
+            si = wp.dot(vi, vi)
+            if wp.isfinite(si) and wp.isfinite(wp.dot(xi, xi)):
+                s2 = si
+                mass = wp.float64(phase_density[phase[i]]) * volume
+                xd = wp.vec3d(wp.float64(xi[0]), wp.float64(xi[1]), wp.float64(xi[2]))
+                kinetic = mass * wp.float64(0.5) * wp.float64(si)
+                total = kinetic - mass * wp.dot(gravity, xd - x_ref)
+                outside = False
+                for a in range(3):
+                    if xi[a] < lower[a] or xi[a] > upper[a]:
+                        outside = True
+                if outside:
+                    wp.atomic_add(out_counts, 1, 1)
+            else:
+                wp.atomic_add(out_counts, 0, 1)
+        block_s2 = wp.tile_max(wp.tile(s2))
+        block_total = wp.tile_sum(wp.tile(total))
+        block_kinetic = wp.tile_sum(wp.tile(kinetic))
+        if i % block == 0:
+            wp.atomic_max(out_speed2, 0, block_s2[0])
+            wp.atomic_add(out_energy, 0, block_total[0])
+            wp.atomic_add(out_energy, 1, block_kinetic[0])
+
+    @wp.kernel(module="unique")
     def report(speed2: wp.array(dtype=scalar), counts: wp.array(dtype=int),
                step: wp.array(dtype=wp.float64), free_surface_count: wp.array(dtype=int),
                overflow: wp.array(dtype=int), cg_iterations: wp.array(dtype=int),
@@ -89,4 +137,4 @@ def make_diagnostics_kernels(scalar):
         out[REPORT_KINETIC] = energy[1]
         last_speed[0] = wp.sqrt(wp.max(s2, wp.float64(0.0)))
 
-    return diagnostics, report
+    return (diagnostics_blocks if block_reduced else diagnostics), report
