@@ -71,13 +71,13 @@ def main(argv=None) -> int:
     names[mgmod.mk.segments] = "segments"
     for k, label in zip(mg._dense, ("coarsest cholesky", "coarsest inverse", "dense mv")):
         names[k] = label
-    original_launch = mg._launch
+    original_launch = wp.launch  # CellMultigrid launches through warp.launch
 
-    def launch(kernel, dim, inputs):
-        timed(names.get(kernel, getattr(kernel, "key", "other")), original_launch)(kernel, dim,
-                                                                                    inputs)
+    def launch(kernel, *a, **k):
+        label = names.get(kernel, getattr(kernel, "key", "other"))
+        return timed(label, original_launch)(kernel, *a, **k)
 
-    mg._launch = launch
+    wp.launch = launch
     sort, scan = wpu.radix_sort_pairs, wpu.array_scan
     mgmod.wpu.radix_sort_pairs = timed("radix sort", sort)
     mgmod.wpu.array_scan = timed("scan", scan)
@@ -95,8 +95,7 @@ def main(argv=None) -> int:
                 times["total (synchronised parts)"].append(total * 1e3)
     finally:
         mgmod.wpu.radix_sort_pairs, mgmod.wpu.array_scan = sort, scan
-        mg._launch = original_launch
-    mg._launch = original_launch
+        wp.launch = original_launch
     ppe.setup_preconditioner()
     wp.synchronize_device(device)
     t0 = time.perf_counter()

@@ -72,6 +72,7 @@ COARSEST = 64  # cells of the coarsest lattice (dense exact solve)
 OMEGA = 0.8  # Jacobi damping (< 1 keeps the V-cycle SPD)
 OVERCORRECTION = 1.5  # coarse-correction weight (any w > 0 keeps it SPD)
 ADDITIVE_WEIGHT = 1.0  # weight of the coarse term of the additive form
+GALERKIN_TEAM = 32  # threads per coarse row of the Galerkin product on CUDA (1 on the CPU)
 
 
 def lattice_dims(lower, upper, h1: float, dim: int, coarsest: int = COARSEST) -> list:
@@ -145,8 +146,11 @@ class CellMultigrid:
         # precision), the coarse levels' their own bsr rows in scalar
         vt = scalar if value_type is None else value_type
         self.value_type = vt
-        self._galerkin = {"fine": mk.make_galerkin(layout, scalar, self.dim, vt),
-                          "coarse": mk.make_galerkin("bsr", scalar, self.dim)}
+        # the Galerkin product by teams of threads per coarse row (multigrid_kernels.py)
+        self.team = GALERKIN_TEAM if self.device.is_cuda else 1
+        self._galerkin = {"fine": mk.make_galerkin_teams(layout, scalar, self.dim, vt, self.team),
+                          "coarse": mk.make_galerkin_teams("bsr", scalar, self.dim, None,
+                                                           self.team)}
         self._residual = {"fine": mk.make_residual(layout, scalar, vt),
                           "coarse": mk.make_residual("bsr", scalar)}
         self._sweep = {"fine": mk.make_sweep(layout, scalar, vt),
@@ -243,9 +247,10 @@ class CellMultigrid:
                                                  lv.cap, lv.agg, lv.start, lv.end, lv.cells,
                                                  lv.dims, lv.coords, lv.count, lv.dropped])
             which, cap, cols, vals, counts = src
-            self._launch(self._galerkin[which], lv.cap, [
-                cap, cols, vals, counts, lv.agg, lv.rows, lv.start, lv.end, lv.coords,
-                lv.count, lv.columns, lv.values, lv.row_counts, lv.inv_diag, lv.far])
+            wp.launch(self._galerkin[which], dim=max(lv.cap, 1) * self.team,
+                      block_dim=self.team, device=self.device, inputs=[
+                          cap, cols, vals, counts, lv.agg, lv.rows, lv.start, lv.end, lv.coords,
+                          lv.count, lv.columns, lv.values, lv.row_counts, lv.inv_diag, lv.far])
             src = ("coarse", self.slots, lv.columns, lv.values, lv.row_counts)
             prev = lv
         cholesky, inverse, _ = self._dense

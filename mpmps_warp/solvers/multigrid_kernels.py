@@ -10,10 +10,11 @@ Set-up, per level l = 1 .. L (source level l - 1; level 0 is the PPE matrix):
 - (``warp.utils.radix_sort_pairs`` of (key, row), stable: members in row order)
 - ``segment_flags`` (+ ``warp.utils.array_scan``) and ``segments``: one aggregate per distinct
   key, numbered in key order; ``agg[row]``, member range ``[start[a], end[a])``, cell key, count;
-- ``galerkin``: coarse row a of A_c = P^T A P, gathered by one thread from its members' rows
-  (no atomics: the sums are in a fixed order, bitwise reproducible), into 3^d slots indexed by
-  the cell offset of the coarse column (-1, 0, 1 per axis), then compacted; 1 / diag(A_c);
-  couplings farther than one cell (none from the PPE rows) are left out and counted in ``far``;
+- ``galerkin_teams``: coarse row a of A_c = P^T A P, gathered from its members' rows by a team
+  of threads (32 on CUDA, 1 on the CPU; no atomics: the sums are in a fixed order for a fixed
+  team, bitwise reproducible), into 3^d slots indexed by the cell offset of the coarse column
+  (-1, 0, 1 per axis), then compacted; 1 / diag(A_c); couplings farther than one cell (none
+  from the PPE rows) are left out and counted in ``far``;
 - ``dense_build``, ``dense_cholesky``, ``dense_inverse``: the coarsest level as a dense
   n_c x n_c SPD matrix (identity on unused rows), its Cholesky factor L L^T and inverse.
 
@@ -137,69 +138,93 @@ def segments(keys: wp.array(dtype=int), rows: wp.array(dtype=int), seg: wp.array
 
 
 @functools.lru_cache(maxsize=None)
-def make_galerkin(layout: str, scalar, dim: int, value_type=None):
+def make_galerkin_teams(layout: str, scalar, dim: int, value_type=None, team: int = 32):
     """Coarse row a = sum over its members i of row i of the source matrix, column j -> agg[j]
-    (source entries stored in ``value_type``, default ``scalar``; the coarse rows in ``scalar``)."""
+    (source entries stored in ``value_type``, default ``scalar``; the coarse rows in ``scalar``),
+    into 3^d slots indexed by the cell offset of the coarse column, then compacted; 1 / diag.
+    A coupling beyond the next cell (not from the r_e < h_1 Laplacian) is left out on both
+    sides, which keeps A_c symmetric and diagonally dominant, and counted in ``far``.
+
+    A team of ``team`` threads per coarse row (launch ``cap x team`` threads, ``block_dim =
+    team``): lane l takes the members
+    start + l, start + l + team, ..., sums its entries into 3^d slots held in registers, and the
+    team adds its lanes' slots with ``wp.tile_sum`` (a fixed order for a fixed team size, so the
+    result is reproducible); lane 0 compacts the row. One thread per coarse row leaves most of a
+    GPU idle (30,627 level-1 rows for 120 M fine entries at 1e6 particles). With ``team = 1``
+    (the CPU, whose tiles have one lane) it is the one-thread-per-row gather of earlier
+    versions, bit for bit (checked when it replaced it, 2026-12-15)."""
     vtype = scalar if value_type is None else value_type
     src_base, stride = row_access(layout)
     out_base = row_base_func("bsr")
     slots = 3 ** dim
     zero = scalar(0.0)
+    Slots = wp.types.vector(length=slots, dtype=scalar)
+    Cols = wp.types.vector(length=slots, dtype=int)
 
     @wp.kernel(module="unique")
-    def galerkin(src_capacity: int, src_columns: wp.array(dtype=int),
-                 src_values: wp.array(dtype=vtype), src_counts: wp.array(dtype=int),
-                 agg: wp.array(dtype=int), members: wp.array(dtype=int),
-                 start: wp.array(dtype=int), end: wp.array(dtype=int),
-                 coords: wp.array(dtype=wp.vec3i), count: wp.array(dtype=int),
-                 columns: wp.array(dtype=int), values: wp.array(dtype=scalar),
-                 row_counts: wp.array(dtype=int), inv_diag: wp.array(dtype=scalar),
-                 far: wp.array(dtype=int)):
-        a = wp.tid()
-        base = out_base(a, slots)
-        if a >= count[0]:
-            row_counts[a] = 0
-            inv_diag[a] = zero
-            return
+    def galerkin_teams(src_capacity: int, src_columns: wp.array(dtype=int),
+                       src_values: wp.array(dtype=vtype), src_counts: wp.array(dtype=int),
+                       agg: wp.array(dtype=int), members: wp.array(dtype=int),
+                       start: wp.array(dtype=int), end: wp.array(dtype=int),
+                       coords: wp.array(dtype=wp.vec3i), count: wp.array(dtype=int),
+                       columns: wp.array(dtype=int), values: wp.array(dtype=scalar),
+                       row_counts: wp.array(dtype=int), inv_diag: wp.array(dtype=scalar),
+                       far: wp.array(dtype=int)):
+        t = wp.tid()
+        a = t // team
+        lane = t - a * team
+        acc = Slots()
+        cols = Cols()
         for s in range(slots):
-            columns[base + s] = -1
-            values[base + s] = zero
-        ca = coords[a]
-        for k in range(start[a], end[a]):
-            i = members[k]
-            row = src_base(i, src_capacity)
-            for e in range(src_counts[i]):
-                j = src_columns[row + e * stride]
-                b = agg[j]
-                if b < 0:
-                    continue
-                o = coords[b] - ca
-                if wp.max(wp.abs(o[0]), wp.max(wp.abs(o[1]), wp.abs(o[2]))) > 1:
-                    # a coupling beyond the next cell (not from the r_e < h_1 Laplacian):
-                    # left out on both sides, which keeps A_c symmetric and diagonally
-                    # dominant; counted
-                    wp.atomic_add(far, 0, 1)
-                    continue
-                slot = (o[0] + 1) + 3 * (o[1] + 1)
-                if wp.static(dim == 3):
-                    slot += 9 * (o[2] + 1)
-                columns[base + slot] = b
-                values[base + slot] += scalar(src_values[row + e * stride])
-        n = int(0)
-        diag = zero
-        for s in range(slots):
-            c = columns[base + s]
-            if c >= 0:
-                v = values[base + s]
-                if c == a:
-                    diag = v
-                columns[base + n] = c
-                values[base + n] = v
-                n += 1
-        row_counts[a] = n
-        inv_diag[a] = scalar(1.0) / diag
+            cols[s] = -1
+        active = a < count[0]
+        if active:
+            ca = coords[a]
+            k = start[a] + lane
+            while k < end[a]:
+                i = members[k]
+                row = src_base(i, src_capacity)
+                for e in range(src_counts[i]):
+                    j = src_columns[row + e * stride]
+                    b = agg[j]
+                    if b < 0:
+                        continue
+                    o = coords[b] - ca
+                    if wp.max(wp.abs(o[0]), wp.max(wp.abs(o[1]), wp.abs(o[2]))) > 1:
+                        wp.atomic_add(far, 0, 1)
+                        continue
+                    slot = (o[0] + 1) + 3 * (o[1] + 1)
+                    if wp.static(dim == 3):
+                        slot += 9 * (o[2] + 1)
+                    cols[slot] = b
+                    acc[slot] = acc[slot] + scalar(src_values[row + e * stride])
+                k += team
+        sums = wp.tile_sum(wp.tile(acc), axis=1)  # every lane reaches the team's reductions
+        seen = wp.tile_reduce(wp.max, wp.tile(cols), axis=1)
+        if lane == 0:
+            base = out_base(a, slots)
+            if not active:
+                row_counts[a] = 0
+                inv_diag[a] = zero
+            else:
+                n = int(0)
+                diag = zero
+                for s in range(slots):
+                    c = seen[s]
+                    if c >= 0:
+                        v = sums[s]
+                        if c == a:
+                            diag = v
+                        columns[base + n] = c
+                        values[base + n] = v
+                        n += 1
+                for s in range(n, slots):
+                    columns[base + s] = -1
+                    values[base + s] = zero
+                row_counts[a] = n
+                inv_diag[a] = scalar(1.0) / diag
 
-    return galerkin
+    return galerkin_teams
 
 
 @functools.lru_cache(maxsize=None)
