@@ -48,6 +48,22 @@ def make_diagnostics_kernels(scalar, block_reduced: bool = False):
     vec = vec_type(scalar)
     block = BLOCK
 
+    @wp.func
+    def energies(xi: vec, s2: scalar, mass: wp.float64, gravity: wp.vec3d,
+                 x_ref: wp.vec3d) -> wp.vec2d:
+        """(total, kinetic) energy of one particle of ``mass`` at xi with |u|^2 = s2."""
+        xd = wp.vec3d(wp.float64(xi[0]), wp.float64(xi[1]), wp.float64(xi[2]))
+        kinetic = mass * wp.float64(0.5) * wp.float64(s2)
+        return wp.vec2d(kinetic - mass * wp.dot(gravity, xd - x_ref), kinetic)
+
+    @wp.func
+    def outside_box(xi: vec, lower: vec, upper: vec) -> bool:
+        outside = False
+        for a in range(3):
+            if xi[a] < lower[a] or xi[a] > upper[a]:
+                outside = True
+        return outside
+
     @wp.kernel(module="unique")
     def diagnostics(x: wp.array(dtype=vec), v: wp.array(dtype=vec), lower: vec, upper: vec,
                     phase: wp.array(dtype=wp.int32), phase_density: wp.array(dtype=scalar),
@@ -64,16 +80,10 @@ def make_diagnostics_kernels(scalar, block_reduced: bool = False):
             wp.atomic_add(out_counts, 0, 1)
             return
         wp.atomic_max(out_speed2, 0, s2)
-        mass = wp.float64(phase_density[phase[i]]) * volume
-        xd = wp.vec3d(wp.float64(xi[0]), wp.float64(xi[1]), wp.float64(xi[2]))
-        kinetic = mass * wp.float64(0.5) * wp.float64(s2)
-        wp.atomic_add(out_energy, 0, kinetic - mass * wp.dot(gravity, xd - x_ref))
-        wp.atomic_add(out_energy, 1, kinetic)
-        outside = False
-        for a in range(3):
-            if xi[a] < lower[a] or xi[a] > upper[a]:
-                outside = True
-        if outside:
+        e = energies(xi, s2, wp.float64(phase_density[phase[i]]) * volume, gravity, x_ref)
+        wp.atomic_add(out_energy, 0, e[0])
+        wp.atomic_add(out_energy, 1, e[1])
+        if outside_box(xi, lower, upper):
             wp.atomic_add(out_counts, 1, 1)
 
     @wp.kernel(module="unique")
@@ -95,15 +105,11 @@ def make_diagnostics_kernels(scalar, block_reduced: bool = False):
             si = wp.dot(vi, vi)
             if wp.isfinite(si) and wp.isfinite(wp.dot(xi, xi)):
                 s2 = si
-                mass = wp.float64(phase_density[phase[i]]) * volume
-                xd = wp.vec3d(wp.float64(xi[0]), wp.float64(xi[1]), wp.float64(xi[2]))
-                kinetic = mass * wp.float64(0.5) * wp.float64(si)
-                total = kinetic - mass * wp.dot(gravity, xd - x_ref)
-                outside = False
-                for a in range(3):
-                    if xi[a] < lower[a] or xi[a] > upper[a]:
-                        outside = True
-                if outside:
+                e = energies(xi, si, wp.float64(phase_density[phase[i]]) * volume, gravity,
+                             x_ref)
+                total = e[0]
+                kinetic = e[1]
+                if outside_box(xi, lower, upper):
                     wp.atomic_add(out_counts, 1, 1)
             else:
                 wp.atomic_add(out_counts, 0, 1)
