@@ -108,7 +108,8 @@ def check_step(model, state, numerics, counts, speed: float, courant: float, inf
                           for b in (model.domain_lower, model.domain_upper))
         fail(f"{counts[1]} fluid particle(s) left the domain {box}", out.tolist(),
              "particles passed through a wall (time step too large, Courant "
-             f"{courant:.2g}) or splashed out of the open tank (raise its walls)",
+             f"{courant:.2g}) or splashed out of the open tank (above its rim: raise "
+             "Tank(headroom=...), the height spray may reach; elsewhere raise its walls)",
              detail=f"at {where}")
     if speed > max_speed:
         fail(f"runaway velocity |u|max = {speed:.3g} m/s > limit {max_speed:.3g} m/s "

@@ -161,8 +161,9 @@ def _domain(scene: Scene, wall_layers: int):
     lower, upper = np.zeros(3), np.zeros(3)
     lower[:d] = np.asarray(t.lower) - thickness - l0
     upper[:d] = np.asarray(t.upper) + thickness + l0
-    if t.open_top:  # allow splashes up to one more tank height above the rim
-        upper[d - 1] = t.upper[-1] + (t.upper[-1] - t.lower[-1])
+    if t.open_top:  # splashes up to tank.headroom above the rim (default one tank height)
+        room = t.headroom if t.headroom is not None else t.upper[-1] - t.lower[-1]
+        upper[d - 1] = t.upper[-1] + room
     if d == 2:
         lower[2], upper[2] = -l0, l0
     return lower, upper

@@ -109,12 +109,17 @@ class Tank:
     the number density (docs/method.md section 6). The top is open unless ``open_top=False``: a
     lid of wall and dummy layers closes it (a closed domain: the pressure level is then pinned,
     p = 0 at the highest fluid particle at t = 0, so pressures are relative to it).
+
+    ``headroom`` (m, open tanks): how far above the rim spray may fly before a particle counts as
+    having left the domain (which stops the run); default None = one tank height. A violent
+    impact at fine resolution throws droplets higher (a droplet at speed v rises v^2 / 2g).
     """
 
     lower: tuple
     upper: tuple
     phase: str = "wall"
     open_top: bool = True
+    headroom: float | None = None
 
 
 @dataclass

@@ -97,6 +97,11 @@ def _check_tank(s: Scene, names: set) -> None:
         _fail("tank.phase", f"unknown phase {t.phase!r}", f"use one of {sorted(names)}")
     if not isinstance(t.open_top, bool):
         _fail("tank.open_top", "must be True or False", "give a bool")
+    if t.headroom is not None:
+        _check_number(t.headroom, "tank.headroom", positive=True)
+        if not t.open_top:
+            _fail("tank.headroom", "a closed tank (open_top=False) has no room above its lid",
+                  "leave headroom at None, or open the top")
     if s.phase(t.phase).kind != "solid":
         _fail("tank.phase", f"phase {t.phase!r} is not solid", "walls need a phase of kind 'solid'")
 

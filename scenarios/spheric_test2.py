@@ -28,6 +28,10 @@ from mpmps_warp.scene import FluidBlock
 from mpmps_warp.validation.references import data_file
 
 GEOMETRY = "spheric_test2_kleefsman2005_geometry.csv"
+# m above the 1 m rim that spray may reach before it counts as lost: the 3D run at l0 = 0.01 m
+# threw a droplet past the default one tank height at t = 0.78 s (docs/waves.md); 3 m holds a
+# droplet of up to 7.7 m/s, about 2.4 times the column's sqrt(2 g H)
+SPRAY_HEADROOM = 3.0
 
 
 def _table() -> dict:
@@ -53,7 +57,7 @@ def scene(l0: float = 0.01, dim: int = 2, t_end: float = 6.0) -> Scene:
     gauges = [("H1", "H1 (Lethe label)"), ("H2", "H2"), ("H3", "H3 (Lethe label)"), ("H4", "H4")]
     sensors = [f"P{k}" for k in range(1, 9)]
     if dim == 3:
-        tank = Tank((0.0, y[0], 0.0), (length, y[1], height))
+        tank = Tank((0.0, y[0], 0.0), (length, y[1], height), headroom=SPRAY_HEADROOM)
         block = FluidBlock("water", (x_column, y[0], 0.0), (length, y[1], water_h))
         box = SolidBox((box_x[0], box_y[0], 0.0), (box_x[1], box_y[1], box_h))
         probes = [WaterGauge(name, (float(g[key]["x_m"]), float(g[key]["y_m"])))
@@ -61,7 +65,7 @@ def scene(l0: float = 0.01, dim: int = 2, t_end: float = 6.0) -> Scene:
         probes += [PressureSensor(p, (float(g[p]["x_m"]), float(g[p]["y_m"]),
                                       float(g[p]["z_m"]))) for p in sensors]
     else:
-        tank = Tank((0.0, 0.0), (length, height))
+        tank = Tank((0.0, 0.0), (length, height), headroom=SPRAY_HEADROOM)
         block = FluidBlock("water", (x_column, 0.0), (length, water_h))
         box = SolidBox((box_x[0], 0.0), (box_x[1], box_h))
         probes = [WaterGauge(name, float(g[key]["x_m"])) for name, key in gauges]
