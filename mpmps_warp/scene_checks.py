@@ -381,6 +381,11 @@ def _check_probes(s: Scene) -> None:
             where = (p.x,) if horizontal == 1 and not isinstance(p.x, (tuple, list)) else p.x
             _check_vector(where, f"{f}.x", horizontal)
             _inside_tank(s, where, f"{f}.x", range(horizontal))
+            if p.spray_gap is not None:
+                _check_number(p.spray_gap, f"{f}.spray_gap", positive=True)
+                if p.spray_gap < 1.0:
+                    _fail(f"{f}.spray_gap", f"{p.spray_gap} l0 is less than one bin: a column's "
+                          "own lattice rows would count as gaps", "use 2 (l0), or None")
         elif hasattr(p, "phase"):  # PhaseCentroid, RiseVelocity, Circularity, MaxSpeed
             _check_phase_probe(s, p, f)
 

@@ -15,6 +15,11 @@ and dataset names.
 - :class:`WaterGauge` ``(name, x)`` [m]: the free-surface elevation (the vertical coordinate, m) at
   ``x`` (2D) or at ``(x, y)`` (3D): the top edge (centre + l0/2) of the highest liquid particle
   whose centre lies within l0 of the gauge's vertical line; the floor's level where no liquid is.
+  With ``spray_gap=g`` (in l0, e.g. 2) detached spray is not read: the gauge takes the top of the
+  liquid column that starts at the lowest liquid under the line and ends at the first empty
+  stretch of more than g l0 (in bins of l0; a conductance or capacitance wire gauge measures
+  the connected water, not droplets flying past it). Without it, spray over the line counts:
+  SPHERIC test 2's H2 read 0.4-1.4 m of splash (docs/waves.md).
 - :class:`SurgeFront` [m]: the edge of the liquid connected to the bulk along x (probes.front_position).
 - :class:`ColumnHeight` [m]: the liquid's height at the wall behind a collapsing column
   (Martin & Moyce's residual height; probes.column_height).
@@ -44,6 +49,7 @@ class PressureSensor:
 class WaterGauge:
     name: str
     x: float | tuple  # m: x in 2D, (x, y) in 3D
+    spray_gap: float | None = None  # l0; None: the highest liquid particle (see the module doc)
     unit = "m"
 
 

@@ -32,6 +32,9 @@ GEOMETRY = "spheric_test2_kleefsman2005_geometry.csv"
 # threw a droplet past the default one tank height at t = 0.78 s (docs/waves.md); 3 m holds a
 # droplet of up to 7.7 m/s, about 2.4 times the column's sqrt(2 g H)
 SPRAY_HEADROOM = 3.0
+# the gauges read the water column connected to the floor (an empty stretch of more than 2 l0
+# ends it), not the splash over their lines: the first 3D run's H2 read 0.4-1.4 m of spray
+SPRAY_GAP = 2.0
 
 
 def _table() -> dict:
@@ -60,7 +63,8 @@ def scene(l0: float = 0.01, dim: int = 2, t_end: float = 6.0) -> Scene:
         tank = Tank((0.0, y[0], 0.0), (length, y[1], height), headroom=SPRAY_HEADROOM)
         block = FluidBlock("water", (x_column, y[0], 0.0), (length, y[1], water_h))
         box = SolidBox((box_x[0], box_y[0], 0.0), (box_x[1], box_y[1], box_h))
-        probes = [WaterGauge(name, (float(g[key]["x_m"]), float(g[key]["y_m"])))
+        probes = [WaterGauge(name, (float(g[key]["x_m"]), float(g[key]["y_m"])),
+                             spray_gap=SPRAY_GAP)
                   for name, key in gauges]
         probes += [PressureSensor(p, (float(g[p]["x_m"]), float(g[p]["y_m"]),
                                       float(g[p]["z_m"]))) for p in sensors]
@@ -68,7 +72,8 @@ def scene(l0: float = 0.01, dim: int = 2, t_end: float = 6.0) -> Scene:
         tank = Tank((0.0, 0.0), (length, height), headroom=SPRAY_HEADROOM)
         block = FluidBlock("water", (x_column, 0.0), (length, water_h))
         box = SolidBox((box_x[0], 0.0), (box_x[1], box_h))
-        probes = [WaterGauge(name, float(g[key]["x_m"])) for name, key in gauges]
+        probes = [WaterGauge(name, float(g[key]["x_m"]), spray_gap=SPRAY_GAP)
+                  for name, key in gauges]
         probes += [PressureSensor(p, (float(g[p]["x_m"]), float(g[p]["z_m"]))) for p in sensors]
     return Scene(
         name=f"spheric-test2-{dim}d", dim=dim,

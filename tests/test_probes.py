@@ -66,6 +66,41 @@ def test_gauge_gives_the_still_water_elevation(dim):
     assert abs(info.probes["g"] - H) < 0.1 * L0  # settling under its first step
 
 
+@pytest.mark.parametrize("dim", [2, 3])
+def test_a_spray_gap_gauge_reads_the_connected_column_not_a_droplet_above_it(dim):
+    # Given still water (H = 0.3 m) with a detached blob of liquid 6 l0 above it (0.36-0.38 m)
+    # over one gauge line and a blob one empty row above it (0.31-0.33 m) over another
+    from mpmps_warp import FluidBlock
+
+    sc = scenario("hydrostatic", dim=dim)
+    side = ((0.02,), (0.08,)) if dim == 3 else ((), ())
+    sc.blocks.append(FluidBlock("water", (0.12,) + side[0] + (0.36,),
+                                (0.18,) + side[1] + (0.38,)))
+    sc.blocks.append(FluidBlock("water", (0.22,) + side[0] + (0.31,),
+                                (0.26,) + side[1] + (0.33,)))
+    at = (lambda x: (x, 0.05)) if dim == 3 else (lambda x: x)
+    sc.probes = [WaterGauge("highest", at(0.15)), WaterGauge("column", at(0.15), spray_gap=2.0),
+                 WaterGauge("near", at(0.24), spray_gap=2.0), WaterGauge("plain", at(0.05),
+                                                                        spray_gap=2.0)]
+    sim = Simulation(sc.validate(), "cpu")
+    p = sim.last_info.probes
+    # Then the plain gauge reads the droplet's top edge, the spray-gap gauge the column's
+    assert p["highest"] == pytest.approx(0.38, abs=1e-12)
+    assert p["column"] == pytest.approx(H, abs=1e-12)
+    # a blob separated by one empty l0 bin (the gap allows 2) is part of the column
+    assert p["near"] == pytest.approx(0.33, abs=1e-12)
+    assert p["plain"] == pytest.approx(H, abs=1e-12)
+    # and after a step both kinds still agree where there is no spray
+    info = sim.step()
+    assert info.probes["plain"] == pytest.approx(H, abs=0.1 * L0)
+
+
+@pytest.mark.parametrize("gap, text", [(-1.0, "positive"), (0.5, "less than one bin")])
+def test_a_bad_spray_gap_is_refused(gap, text):
+    with pytest.raises(ScenarioError, match=rf"probes\[0\]\.spray_gap.*{text}"):
+        still_water([WaterGauge("g", 0.1, spray_gap=gap)])
+
+
 def test_a_gauge_over_a_dry_floor_reads_the_floor_level():
     sc = scenario("dambreak", dim=2)
     sc.probes = [WaterGauge("far", 0.55), SurgeFront("front")]

@@ -13,6 +13,11 @@ neighbour search: a scene has a few sensors).
 within l0 of x_i (horizontal distance, |dx| in 2D, the disc of radius l0 in 3D), an atomic max of
 x_i's vertical coordinate + l0/2 into the gauge's slot, which starts at the floor's level.
 
+``gauge_bins`` / ``gauge_columns`` (gauges with a ``spray_gap``): the same particles also put
+their top edge into the gauge's height bins of l0 (an atomic max per bin, from the domain's
+bottom); then one thread per such gauge walks its bins up from the lowest occupied one and
+keeps the last occupied bin before an empty stretch longer than the gap (sensors.py).
+
 Both write into the step's report array at ``offset + k``, so the values come back with the
 step's one read-back.
 """
@@ -82,4 +87,45 @@ def make_gauge_kernels(scalar):
             if wp.length(d) <= l0:
                 wp.atomic_max(out, offset + k, xd[vertical] + wp.float64(0.5) * l0)
 
-    return gauge_reset, gauge_elevation
+    @wp.kernel(module="unique")
+    def gauge_bins(x: wp.array(dtype=vec), gauges: wp.array(dtype=wp.vec3d), count: int,
+                   vertical: int, l0: wp.float64, bottom: wp.float64, n_bins: int,
+                   phase: wp.array(dtype=wp.int32), kind: wp.array(dtype=wp.int32),
+                   bins: wp.array(dtype=wp.float64)):
+        i = wp.tid()
+        if kind[phase[i]] != 0:
+            return
+        xi = x[i]
+        xd = wp.vec3d(wp.float64(xi[0]), wp.float64(xi[1]), wp.float64(xi[2]))
+        for k in range(count):
+            d = xd - gauges[k]
+            d[vertical] = wp.float64(0.0)
+            if wp.length(d) <= l0:
+                b = int(wp.floor((xd[vertical] - bottom) / l0))
+                b = wp.clamp(b, 0, n_bins - 1)
+                wp.atomic_max(bins, k * n_bins + b, xd[vertical] + wp.float64(0.5) * l0)
+
+    @wp.kernel(module="unique")
+    def gauge_columns(bins: wp.array(dtype=wp.float64), n_bins: int,
+                      gaps: wp.array(dtype=wp.float64), empty: wp.float64, offset: int,
+                      out: wp.array(dtype=wp.float64)):
+        k = wp.tid()
+        if gaps[k] <= wp.float64(0.0):
+            return  # this gauge reads the highest particle (gauge_elevation)
+        top = empty
+        run = int(0)
+        started = int(0)
+        for b in range(n_bins):
+            v = bins[k * n_bins + b]
+            if v > empty:
+                top = v
+                started = 1
+                run = 0
+            elif started != 0:
+                run += 1
+                if wp.float64(run) > gaps[k]:
+                    break
+        if started != 0:
+            out[offset + k] = top
+
+    return gauge_reset, gauge_elevation, gauge_bins, gauge_columns
