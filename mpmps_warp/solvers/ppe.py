@@ -165,7 +165,7 @@ class PressureSystem:
         # warp.sparse.bsr_mv serves the bsr layout in one precision; the SELL layout and a
         # mixed-precision matrix take the padded product (solvers/sell.py)
         self._padded_mv = (make_padded_mv(self.layout, scalar, self.matrix_scalar)
-                         if self.layout == "sell" or self.mixed else None)
+                           if self.layout == "sell" or self.mixed else None)
         self.constants = constants
         self.params = assembly_params_struct(scalar)()
         for key, value in constants.__dict__.items():
