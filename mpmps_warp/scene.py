@@ -24,6 +24,7 @@ KERNELS = ("koshizuka_oka", "shakibaeinia_jin")
 PPE_SOLVERS = ("auto", "warp", "scipy")
 PRECISIONS = ("auto", "float32", "float64")
 PPE_MATRIX_PRECISIONS = ("auto", "float32")
+INTERFACE_PRESSURES = ("pair_density", "hu_adams")
 SOURCE_TERMS = ("density", "mixed", "hs", "ecs")
 PRECONDITIONERS = ("jacobi", "multigrid", "multigrid_additive")
 WALL_BOUNDARIES = ("wall_layer", "wet_wall", "mirror")
@@ -197,6 +198,11 @@ class Numerics:
         "carry the mirror pressure p_i + rho g . r_ij | mirror: walls and dummies carry the liquid's pressure continued "
         "hydrostatically, p_j = p_i + rho g . r_ij, moved to the PPE's right-hand side (walls "
         "never Dirichlet); wall pressure extrapolated after the solve (Adami et al. 2012)")
+    interface_pressure: str = setting(
+        "pair_density", "-", "variable-density scenes, the pressure gradient across phases: "
+        "pair_density ((p_j - p_min,i) 2 / (rho_i + rho_j)) | hu_adams (the inter-particle "
+        "pressure (rho_j p_i + rho_i p_j) / (rho_i + rho_j) of Hu & Adams 2006, divided by "
+        "rho_i; kernels/correction.py)")
     density_smoothing: bool = setting(True, "-", "variable-density scenes: smooth the density "
                                       "across the liquid-gas interface in the PPE and the "
                                       "pressure gradient (Khayyer & Gotoh 2013)")

@@ -7,7 +7,8 @@ import math
 import typing
 
 from .errors import ScenarioError
-from .scene import (FREE_SURFACE_TESTS, GRADIENTS, KERNELS, LAPLACIANS, MAX_PARTICLES, PHASE_KINDS,
+from .scene import (FREE_SURFACE_TESTS, GRADIENTS, INTERFACE_PRESSURES, KERNELS, LAPLACIANS,
+                    MAX_PARTICLES, PHASE_KINDS,
                     PPE_MATRIX_PRECISIONS, PPE_SOLVERS, PRECISIONS, PRECONDITIONERS, SHIFTING,
                     SOURCE_TERMS,
                     VISCOUS_STRESSES, WALL_BOUNDARIES, FluidBlock, FluidSphere, FluidWaveBlock, Numerics, Phase,
@@ -178,6 +179,7 @@ def _check_numerics(s: Scene) -> None:
     _check_number(n.ppe_max_iterations, "numerics.ppe_max_iterations", positive=True, integer=True)
     _check_choice(n.precision, "numerics.precision", PRECISIONS)
     _check_choice(n.ppe_matrix_precision, "numerics.ppe_matrix_precision", PPE_MATRIX_PRECISIONS)
+    _check_choice(n.interface_pressure, "numerics.interface_pressure", INTERFACE_PRESSURES)
     _check_number(n.collision_distance, "numerics.collision_distance", nonnegative=True)
     if n.collision_distance >= 1.0:
         _fail("numerics.collision_distance", f"{n.collision_distance} l0 >= l0 pushes lattice "

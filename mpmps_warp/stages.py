@@ -349,7 +349,8 @@ def correction(ctx: StepContext) -> list:
     m, st, sc, num = ctx.model, ctx.state, ctx.scratch, ctx.scene.numerics
     s, a = m.scalar, m.arrays
     k = make_correction_kernel(m.kernel, s, "cells", num.wall_boundary, num.pressure_gradient,
-                               num.gradient_correction, m.variable_density)
+                               num.gradient_correction, m.variable_density,
+                               num.interface_pressure)
     rho = ctx.extra.get("rho", m.arrays.ppe_density)  # the PPE's densities: one operator pair
     x, v = ctx.x_star, ctx.v_star
     re, coef, g = s(m.re_gradient), s(m.gradient_coefficient), m.vec(*m.gravity)

@@ -20,14 +20,20 @@ from .operators import make_operators
 
 
 GRADIENTS = ("pmin", "cmps", "plain")
+INTERFACE_PRESSURES = ("pair_density", "hu_adams")
 
 
 @functools.lru_cache(maxsize=None)
 def pressure_funcs(kernel_name: str, scalar, boundary: str = "wall_layer",
-                   gradient: str = "pmin", variable_density: bool = False):
+                   gradient: str = "pmin", variable_density: bool = False,
+                   interface: str = "pair_density"):
     """The ``wp.func``s of the pressure gradient, specialised on the variants (see
     :func:`make_correction_kernel`): ``neighbour_pmin`` (p_min,i over the neighbours within r_e,
     mirror pressures of solid neighbours included) and ``gradient_sum`` (the sum without d/n0)."""
+    if interface not in INTERFACE_PRESSURES:
+        raise ValueError(f"unknown interface pressure {interface!r}; use one of "
+                         f"{INTERFACE_PRESSURES}")
+    hu_adams = variable_density and interface == "hu_adams"
     vec = vec_type(scalar)
     weight = make_operators(kernel_name, scalar).weight
     grid_point = grid_point_func(scalar)
@@ -77,6 +83,11 @@ def pressure_funcs(kernel_name: str, scalar, boundary: str = "wall_layer",
                     hat_j = hat_i
                     if not solid:
                         pj = p[j]
+                        if wp.static(hu_adams):
+                            # the inter-particle pressure p~_ij = (rho_j p_i + rho_i p_j) /
+                            # (rho_i + rho_j) at the pair's midpoint: j enters as 2 p~_ij - p_i
+                            ptil = (rho[j] * pi + rho[i] * pj) / (rho[i] + rho[j])
+                            pj = scalar(2.0) * ptil - pi
                         if wp.static(cmps):
                             hat_j = pmin[j]
                     factor = pj - hat_i
@@ -84,8 +95,8 @@ def pressure_funcs(kernel_name: str, scalar, boundary: str = "wall_layer",
                         factor = pi + pj - hat_i - hat_j
                     if wp.static(variable):
                         inv = scalar(1.0) / rho[i]  # a solid neighbour's mirror pressure
-                        if not solid:  # fluid or wall layer: the PPE's pair density
-                            inv = scalar(2.0) / (rho[i] + rho[j])
+                        if not solid and not wp.static(hu_adams):
+                            inv = scalar(2.0) / (rho[i] + rho[j])  # the PPE's pair density
                         factor = factor * inv
                     grad += rij * (factor * w / r2)
         return grad
@@ -132,7 +143,8 @@ def make_pressure_minimum_kernel(kernel_name: str, scalar, boundary: str = "wall
 @functools.lru_cache(maxsize=None)
 def make_correction_kernel(kernel_name: str, scalar, order: str = "cells",
                            boundary: str = "wall_layer", gradient: str = "pmin",
-                           corrective_matrix: bool = False, variable_density: bool = False):
+                           corrective_matrix: bool = False, variable_density: bool = False,
+                           interface: str = "pair_density"):
     """Variants: ``gradient`` pmin (Koshizuka & Oka 1996), cmps (Khayyer & Gotoh 2008: the
     antisymmetric pair term (p_i + p_j) - (p_min,i + p_min,j), momentum-conserving for equal
     masses; note that on a regular lattice p_min is p shifted by a constant, so this pair term
@@ -146,14 +158,21 @@ def make_correction_kernel(kernel_name: str, scalar, order: str = "cells",
     singular);
     ``variable_density``: -(1/rho) grad p as d/n0 sum_j (p_j - p_min,i) 2/(rho_i + rho_j)
     r_ij/|r_ij|^2 w (the pair's inverse density as in the PPE, kernels/assembly.py, wall-layer
-    neighbours included; the fluid particle's own density beside a solid of mirror pressure)."""
+    neighbours included; the fluid particle's own density beside a solid of mirror pressure);
+    with ``interface = "hu_adams"`` instead (1/rho_i) d/n0 sum_j (2 p~_ij - p_i - p_min,i)
+    r_ij/|r_ij|^2 w with the inter-particle pressure p~_ij = (rho_j p_i + rho_i p_j) /
+    (rho_i + rho_j) (Hu & Adams 2006, J. Comput. Phys. 213:844): the same sum between
+    particles of one density, while across a liquid-gas pair the liquid particle sees the
+    gas's pressure at the pair's midpoint (docs/validation.md: it removes the interface's
+    half-spacing offset of still water under air)."""
     if gradient not in GRADIENTS:
         raise ValueError(f"unknown pressure gradient {gradient!r}; use one of {GRADIENTS}")
     vec = vec_type(scalar)
     ops = make_operators(kernel_name, scalar)
     grid_point = grid_point_func(scalar)
     particle = particle_of(order)
-    _, gradient_sum = pressure_funcs(kernel_name, scalar, boundary, gradient, variable_density)
+    _, gradient_sum = pressure_funcs(kernel_name, scalar, boundary, gradient, variable_density,
+                                     interface)
     variable = variable_density
     zero = scalar(0.0)
     mat3 = wp.types.matrix((3, 3), scalar)
