@@ -198,7 +198,9 @@ class ProbeSet:
             out.append((p.name, "Pa", f"pressure sensor at {tuple(p.position)} m, kernel "
                                       f"average over {self.sensor_radii[self.sensors.index(p)]:g} m"))
         for p in self.gauges:
-            out.append((p.name, "m", f"free-surface elevation at {p.x} m"))
+            what = (f"top of the liquid column connected to the bed at {p.x} m (gaps up to "
+                    f"{p.spray_gap:g} l0)" if p.spray_gap else f"free-surface elevation at {p.x} m")
+            out.append((p.name, "m", what))
         for p in self.host:
             what = ("surge front (connected liquid edge along x)" if isinstance(p, SurgeFront)
                     else "liquid height at the wall behind the column")

@@ -384,7 +384,9 @@ def _check_probes(s: Scene) -> None:
             _check_vector(where, f"{f}.x", horizontal)
             _inside_tank(s, where, f"{f}.x", range(horizontal))
             if p.spray_gap is not None:
-                _check_number(p.spray_gap, f"{f}.spray_gap", positive=True)
+                if not isinstance(p.spray_gap, (int, float)) or not p.spray_gap > 0:
+                    _fail(f"{f}.spray_gap", f"must be a positive number of spacings l0, got "
+                          f"{p.spray_gap!r}", "use 2 (l0), or None for the highest particle")
                 if p.spray_gap < 1.0:
                     _fail(f"{f}.spray_gap", f"{p.spray_gap} l0 is less than one bin: a column's "
                           "own lattice rows would count as gaps", "use 2 (l0), or None")

@@ -19,7 +19,9 @@ and dataset names.
   liquid column that starts at the lowest liquid under the line and ends at the first empty
   stretch of more than g l0 (in bins of l0; a conductance or capacitance wire gauge measures
   the connected water, not droplets flying past it). Without it, spray over the line counts:
-  SPHERIC test 2's H2 read 0.4-1.4 m of splash (docs/waves.md).
+  SPHERIC test 2's H2 read 0.4-1.4 m of splash (docs/waves.md). Only liquid fills the bins, so a
+  gas pocket (or a solid) longer than the gap inside the water also ends the column there: an
+  air cavity under a plunging jet, a bubble crossing the line.
 - :class:`SurgeFront` [m]: the edge of the liquid connected to the bulk along x (probes.front_position).
 - :class:`ColumnHeight` [m]: the liquid's height at the wall behind a collapsing column
   (Martin & Moyce's residual height; probes.column_height).

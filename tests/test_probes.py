@@ -103,9 +103,11 @@ def test_a_bad_spray_gap_is_refused(gap, text):
 
 def test_a_gauge_over_a_dry_floor_reads_the_floor_level():
     sc = scenario("dambreak", dim=2)
-    sc.probes = [WaterGauge("far", 0.55), SurgeFront("front")]
+    sc.probes = [WaterGauge("far", 0.55), WaterGauge("far_gap", 0.55, spray_gap=2.0),
+                 SurgeFront("front")]
     sim = Simulation(sc.validate(), "cpu")
     assert sim.last_info.probes["far"] == 0.0
+    assert sim.last_info.probes["far_gap"] == 0.0  # no liquid over the line: the floor too
     vals = sim.probes.values(sim, sim.last_info)
     assert vals["front"] == pytest.approx(0.15, abs=1e-12)  # the column's face
 

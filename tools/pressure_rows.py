@@ -46,6 +46,7 @@ def main(argv=None) -> int:
     rho = m.arrays.ppe_density.numpy()
     rho_l = m.reference_density
     lo, hi = scene.tank.lower[0], scene.tank.upper[0]
+    floor = scene.tank.lower[1]
     middle = (lo + 0.2 * (hi - lo), hi - 0.2 * (hi - lo))
     rows: dict = {}
     while sim.state.time < args.t_end:
@@ -57,7 +58,7 @@ def main(argv=None) -> int:
         inside = (x[:, 0] > middle[0]) & (x[:, 0] < middle[1])
         for k in np.flatnonzero(inside):
             kind = ("w" if rho[k] >= 0.5 * rho_l else "a") if k < m.n_fluid else "W"
-            row = int(round(x[k, 1] / l0 - 0.5))
+            row = int(round((x[k, 1] - floor) / l0 - 0.5))
             if kind == "W" and row >= 0:
                 continue  # side walls
             rows.setdefault((row, kind), []).append(pr[k])
@@ -67,10 +68,12 @@ def main(argv=None) -> int:
     liquid = []
     for (row, kind) in sorted(rows):
         v = np.asarray(rows[(row, kind)]) / (rho_l * g)
-        z = (row + 0.5) * l0
+        z = floor + (row + 0.5) * l0
         lines.append(f"{z:+.4f}  {kind}  {v.mean():+.5f}  {len(v)}")
         if kind == "w":
             liquid.append((z, v.mean()))
+    if len(liquid) < 5:
+        raise SystemExit(f"{len(liquid)} liquid rows: too few for the interior fit (need 5)")
     z, h = np.array(liquid).T
     fit = slice(2, len(z) - 2)
     slope, icpt = np.polyfit(z[fit], h[fit], 1)

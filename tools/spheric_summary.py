@@ -22,6 +22,8 @@ def load(path: str) -> dict:
     opener = __import__("gzip").open if path.endswith(".gz") else open
     with opener(path, "rt") as f:
         rows = list(csv.DictReader(f))
+    if not rows:
+        raise SystemExit(f"{path}: no data rows")
     return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
 
 

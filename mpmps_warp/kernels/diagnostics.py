@@ -116,7 +116,7 @@ def make_diagnostics_kernels(scalar, block_reduced: bool = False):
         block_s2 = wp.tile_max(wp.tile(s2))
         block_total = wp.tile_sum(wp.tile(total))
         block_kinetic = wp.tile_sum(wp.tile(kinetic))
-        if i % block == 0:
+        if i % block == 0:  # thread 0 reads the reductions (shared-memory tiles in Warp 1.19)
             wp.atomic_max(out_speed2, 0, block_s2[0])
             wp.atomic_add(out_energy, 0, block_total[0])
             wp.atomic_add(out_energy, 1, block_kinetic[0])

@@ -146,6 +146,7 @@ class CellMultigrid:
         # precision), the coarse levels' their own bsr rows in scalar
         vt = scalar if value_type is None else value_type
         self.value_type = vt
+        vt = None if vt is scalar else vt  # one kernel (cache key) per distinct variant
         # the Galerkin product by teams of threads per coarse row (multigrid_kernels.py)
         self.team = GALERKIN_TEAM if self.device.is_cuda else 1
         self._galerkin = {"fine": mk.make_galerkin_teams(layout, scalar, self.dim, vt, self.team),
@@ -227,6 +228,9 @@ class CellMultigrid:
     def setup(self, fine: FineMatrix, x: wp.array, free_surface: wp.array) -> None:
         """Aggregates, Galerkin levels and the coarsest inverse of the current matrix."""
         s = self.scalar
+        if fine.layout != self.layout:
+            raise ValueError(f"fine matrix in layout {fine.layout!r}, the hierarchy was built for "
+                             f"{self.layout!r}")
         lower = mk.vec_type(s)(*(float(v) for v in self.lower))
         src = ("fine", fine.capacity, fine.columns, fine.values, fine.row_counts)
         prev = None

@@ -201,6 +201,9 @@ def make_galerkin_teams(layout: str, scalar, dim: int, value_type=None, team: in
                 k += team
         sums = wp.tile_sum(wp.tile(acc), axis=1)  # every lane reaches the team's reductions
         seen = wp.tile_reduce(wp.max, wp.tile(cols), axis=1)
+        # lane 0 alone reads sums[s] / seen[s] below: correct in Warp 1.19 (the version pinned
+        # and tested on CUDA), which keeps these dynamically indexed tiles in shared memory; a
+        # Warp that kept them in registers would need every lane to read them before the branch
         if lane == 0:
             base = out_base(a, slots)
             if not active:
