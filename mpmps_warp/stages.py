@@ -470,34 +470,32 @@ def probes(ctx: StepContext) -> Stage | None:
 
         launches.append(sensors)
     if ps.gauges:
-        reset, elevation, bins_kernel, columns = make_gauge_kernels(m.scalar)
+        gaps = [float(g.spray_gap or 0.0) for g in ps.gauges]
+        spray = any(gap > 0 for gap in gaps)  # the column gauges' bins (kernels/probes.py)
+        reset, elevation, columns = make_gauge_kernels(m.scalar, spray)
         vertical = m.dim - 1
         lines = wp.array([_point3(_horizontal(g.x)) for g in ps.gauges], dtype=wp.vec3d,
                          device=dev)
         offset, n = REPORT_SIZE + len(ps.sensors), len(ps.gauges)
         floor, l0 = wp.float64(m.tank_lower[vertical]), wp.float64(m.l0)
         kernels += [reset, elevation]
-        gaps = [float(g.spray_gap or 0.0) for g in ps.gauges]
-        spray = any(gap > 0 for gap in gaps)  # the column gauges' bins (kernels/probes.py)
+        bottom = wp.float64(m.domain_lower[vertical])
+        n_bins = (int(np.ceil((m.domain_upper[vertical] - m.domain_lower[vertical]) / m.l0)) + 1
+                  if spray else 1)
+        empty = wp.float64(-1e30)
+        bins = wp.zeros(n * n_bins if spray else 1, dtype=wp.float64, device=dev)
         if spray:
-            bottom = float(m.domain_lower[vertical])
-            n_bins = int(np.ceil((m.domain_upper[vertical] - bottom) / m.l0)) + 1
-            empty = wp.float64(-1e30)
-            bins = wp.zeros(n * n_bins, dtype=wp.float64, device=dev)
             gap_array = wp.array(gaps, dtype=wp.float64, device=dev)
-            kernels += [bins_kernel, columns]
+            kernels += [columns]
 
         def gauges():
             _launch(reset, n, ctx, [floor, offset], [sc.report])
-            _launch(elevation, m.n_fluid, ctx, [st.positions, lines, n, vertical, l0, offset,
-                                                 m.arrays.phase, m.arrays.phase_kind],
-                    [sc.report])
             if spray:
                 bins.fill_(empty)
-                _launch(bins_kernel, m.n_fluid, ctx, [st.positions, lines, n, vertical, l0,
-                                                      wp.float64(bottom), n_bins,
-                                                      m.arrays.phase, m.arrays.phase_kind],
-                        [bins])
+            _launch(elevation, m.n_fluid, ctx, [st.positions, lines, n, vertical, l0, offset,
+                                                 m.arrays.phase, m.arrays.phase_kind,
+                                                 bottom, n_bins, bins], [sc.report])
+            if spray:
                 _launch(columns, n, ctx, [bins, n_bins, gap_array, empty, offset], [sc.report])
 
         launches.append(gauges)

@@ -13,9 +13,9 @@ neighbour search: a scene has a few sensors).
 within l0 of x_i (horizontal distance, |dx| in 2D, the disc of radius l0 in 3D), an atomic max of
 x_i's vertical coordinate + l0/2 into the gauge's slot, which starts at the floor's level.
 
-``gauge_bins`` / ``gauge_columns`` (gauges with a ``spray_gap``): the same particles also put
-their top edge into the gauge's height bins of l0 (an atomic max per bin, from the domain's
-bottom); then one thread per such gauge walks its bins up from the lowest occupied one and
+``binned`` (a scene with ``spray_gap`` gauges): the same pass also puts each particle's top edge
+into the gauge's height bins of l0 (an atomic max per bin, from the domain's bottom); then
+``gauge_columns``, one thread per such gauge, walks its bins up from the lowest occupied one and
 keeps the last occupied bin before an empty stretch longer than the gap (sensors.py).
 
 Both write into the step's report array at ``offset + k``, so the values come back with the
@@ -64,7 +64,9 @@ def make_sensor_kernels(scalar):
 
 
 @functools.lru_cache(maxsize=None)
-def make_gauge_kernels(scalar):
+def make_gauge_kernels(scalar, binned: bool = False):
+    """(reset, elevation, columns); with ``binned`` the elevation pass also fills the height
+    bins of the spray-gap gauges (one pass over the particles for both readings)."""
     vec = vec_type(scalar)
 
     @wp.kernel(module="unique")
@@ -75,6 +77,7 @@ def make_gauge_kernels(scalar):
     def gauge_elevation(x: wp.array(dtype=vec), gauges: wp.array(dtype=wp.vec3d), count: int,
                         vertical: int, l0: wp.float64, offset: int,
                         phase: wp.array(dtype=wp.int32), kind: wp.array(dtype=wp.int32),
+                        bottom: wp.float64, n_bins: int, bins: wp.array(dtype=wp.float64),
                         out: wp.array(dtype=wp.float64)):
         i = wp.tid()
         if kind[phase[i]] != 0:
@@ -85,25 +88,11 @@ def make_gauge_kernels(scalar):
             d = xd - gauges[k]
             d[vertical] = wp.float64(0.0)
             if wp.length(d) <= l0:
-                wp.atomic_max(out, offset + k, xd[vertical] + wp.float64(0.5) * l0)
-
-    @wp.kernel(module="unique")
-    def gauge_bins(x: wp.array(dtype=vec), gauges: wp.array(dtype=wp.vec3d), count: int,
-                   vertical: int, l0: wp.float64, bottom: wp.float64, n_bins: int,
-                   phase: wp.array(dtype=wp.int32), kind: wp.array(dtype=wp.int32),
-                   bins: wp.array(dtype=wp.float64)):
-        i = wp.tid()
-        if kind[phase[i]] != 0:
-            return
-        xi = x[i]
-        xd = wp.vec3d(wp.float64(xi[0]), wp.float64(xi[1]), wp.float64(xi[2]))
-        for k in range(count):
-            d = xd - gauges[k]
-            d[vertical] = wp.float64(0.0)
-            if wp.length(d) <= l0:
-                b = int(wp.floor((xd[vertical] - bottom) / l0))
-                b = wp.clamp(b, 0, n_bins - 1)
-                wp.atomic_max(bins, k * n_bins + b, xd[vertical] + wp.float64(0.5) * l0)
+                top = xd[vertical] + wp.float64(0.5) * l0
+                wp.atomic_max(out, offset + k, top)
+                if wp.static(binned):
+                    b = wp.clamp(int(wp.floor((xd[vertical] - bottom) / l0)), 0, n_bins - 1)
+                    wp.atomic_max(bins, k * n_bins + b, top)
 
     @wp.kernel(module="unique")
     def gauge_columns(bins: wp.array(dtype=wp.float64), n_bins: int,
@@ -128,4 +117,4 @@ def make_gauge_kernels(scalar):
         if started != 0:
             out[offset + k] = top
 
-    return gauge_reset, gauge_elevation, gauge_bins, gauge_columns
+    return gauge_reset, gauge_elevation, gauge_columns
