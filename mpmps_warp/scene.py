@@ -198,8 +198,7 @@ class Numerics:
                                                    "disables it")
     wall_collision_distance: float | None = setting(
         None, "l0", "collision distance of fluid-solid pairs (kernels/collision.py); None: "
-        "collision_distance in single-phase scenes, 0.9 in scenes with a gas phase (there the "
-        "fluid pairs' 0.5 lets the interface press into the walls: docs/validation.md)")
+        "collision_distance")
     wall_collision: str = setting(
         "all", "-", "which fluid particles the wall collision distance applies to: all | "
         "pressureless (those whose pressure was p <= 0 in the last solve: free surface or "

@@ -191,8 +191,7 @@ def _check_numerics(s: Scene) -> None:
         if not 0.0 <= n.wall_collision_distance < 1.0:
             _fail("numerics.wall_collision_distance", f"{n.wall_collision_distance} l0 is outside "
                   "[0, 1): at 1 l0 or more it pushes liquid at rest off the wall",
-                  "give a distance in l0 below 1, e.g. 0.9, or None (the default: collision_distance, "
-                  "0.9 in scenes with a gas phase)")
+                  "give a distance in l0 below 1, e.g. 0.9, or None (= collision_distance)")
     _check_choice(n.wall_collision, "numerics.wall_collision", ("all", "pressureless"))
     if n.wall_collision == "pressureless" and n.wall_collision_distance is None:
         _fail("numerics.wall_collision", "'pressureless' selects the particles the wall collision "

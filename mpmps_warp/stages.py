@@ -223,26 +223,17 @@ def density_smoothing(ctx: StepContext) -> Stage | None:
         m.scalar(m.re_number_density)], [out]), ("x*", "grid"), ("rho~",), (k,))
 
 
-GAS_WALL_COLLISION_DISTANCE = 0.9  # l0, the default of scenes with a gas phase (scene.py)
-
-
-def wall_collision_distance(scene) -> float:
-    """The collision distance of fluid-solid pairs in l0. None (the default): the fluid pairs'
-    distance in single-phase scenes, GAS_WALL_COLLISION_DISTANCE in scenes with a gas phase, where
-    the fluid pairs' 0.5 l0 lets the interface press into the walls (docs/validation.md, "A
-    collision distance of its own for the walls")."""
-    num = scene.numerics
+def wall_collision_distance(num) -> float:
+    """The collision distance of fluid-solid pairs in l0 (None: the fluid pairs' distance)."""
     w = num.wall_collision_distance
-    if w is not None:
-        return w
-    return GAS_WALL_COLLISION_DISTANCE if scene.has_gas else num.collision_distance
+    return num.collision_distance if w is None else w
 
 
 def has_collision(scene) -> bool:
     """The collision stage exists: the model is on and a fluid or a wall distance is above 0."""
     num = scene.numerics
     return bool(scene.physics.collision
-                and (num.collision_distance > 0 or wall_collision_distance(scene) > 0))
+                and (num.collision_distance > 0 or wall_collision_distance(num) > 0))
 
 
 def collision(ctx: StepContext) -> list | None:
@@ -253,7 +244,7 @@ def collision(ctx: StepContext) -> list | None:
     k = make_collision_kernel(s)
     x_in, v_in = ctx.x_star, ctx.v_star
     distance, restitution = s(num.collision_distance * m.l0), s(num.restitution)
-    wall = s(wall_collision_distance(ctx.scene) * m.l0)
+    wall = s(wall_collision_distance(num) * m.l0)
     ctx.x_star, ctx.v_star = sc.x_coll, sc.v_coll
     return [grid_stage(ctx, "neighbour grid at x*", lambda: x_in),
             Stage("collision", lambda: _split(k, m.n_total, ctx, [

@@ -27,7 +27,10 @@ def scene(dim: int = 2) -> Scene:
                 FluidBlock("air", zero + (WATER,), (LENGTH,) + side + (WATER + AIR,))],
         tank=Tank(zero + (0.0,), (LENGTH,) + side + (WATER + AIR,), open_top=False),
         t_end=1.0,
-        numerics=Numerics(l0=0.01),
+        # 3D: the walls' collision distance 0.9 l0 takes the containment corrections of the
+        # interface at the side walls from 1,526 to 16 in 1 s, floor and currents unchanged
+        # (docs/validation.md, "Still water under air"); 2D has none with 0.5 l0
+        numerics=Numerics(l0=0.01, wall_collision_distance=0.9 if dim == 3 else None),
         probes=[PressureSensor("floor", middle + (0.0,))],
         description="Still water under air in a closed tank",
         reference="two-layer hydrostatic pressure rho_w g h_w + rho_a g h_a",

@@ -228,30 +228,3 @@ def test_wall_collisions_alone_keep_the_collision_stage():
     none = Simulation(_wall_scene(collision_distance=0.0))
     assert "collision" not in none.stage_names
 
-
-def _gas_wall_scene(**numerics) -> Scene:
-    return Scene(name="g", dim=2, phases=[Phase("water", "liquid", 1000.0, 1e-6),
-                                          Phase("air", "gas", 1.2, 1.5e-5),
-                                          Phase("wall", "solid", 1000.0)],
-                 blocks=[FluidBlock("air", (0.0, 0.0), (0.2, 0.2)),
-                         FluidBlock("water", (0.0, 0.0), (0.2, 0.1))],
-                 tank=Tank((0.0, 0.0), (0.2, 0.2), open_top=False), t_end=0.1,
-                 numerics=Numerics(l0=0.01, **numerics))
-
-
-def test_the_default_wall_collision_distance_is_0_9_l0_with_a_gas_phase_only():
-    """None: the fluid pairs' distance in one phase (unchanged single-phase physics), 0.9 l0 where
-    a gas phase is present (measured: it holds the two-phase tanks' walls,
-    docs/validation.md); a value given is used as is in both."""
-    from mpmps_warp.stages import wall_collision_distance
-    from mpmps_warp.stepper import Simulation
-
-    assert wall_collision_distance(_wall_scene()) == 0.5
-    assert wall_collision_distance(_wall_scene(collision_distance=0.3)) == 0.3
-    assert wall_collision_distance(_gas_wall_scene()) == 0.9
-    assert wall_collision_distance(_gas_wall_scene(wall_collision_distance=0.5)) == 0.5
-    assert wall_collision_distance(_gas_wall_scene(wall_collision_distance=0.0)) == 0.0
-    # the gas scene's walls keep the collision stage when the fluid pairs' distance is 0
-    assert "collision" in Simulation(_gas_wall_scene(collision_distance=0.0)).stage_names
-    assert "collision" not in Simulation(_gas_wall_scene(collision_distance=0.0,
-                                                         wall_collision_distance=0.0)).stage_names

@@ -160,3 +160,13 @@ def test_a_gas_dam_break_runs_in_ci_size():
         info = sim.step()
     assert info.ppe.converged and np.isfinite(sim.state.velocities.numpy()).all()
     assert "interphase forces" in sim.stage_names and sim.model.pressure_pin >= 0
+
+
+@pytest.mark.parametrize("name", ["dambreak_air", "still_water_air"])
+def test_the_air_scenarios_give_the_walls_0_9_l0_in_3d_only(name):
+    """Measured choice (docs/validation.md, the gas phase): in 3D the walls' collision distance
+    0.9 l0 removes the containment corrections at the interface; in 2D the scenarios keep 0.5 l0."""
+    from mpmps_warp.stages import wall_collision_distance
+
+    assert wall_collision_distance(scenario(name, dim=3).numerics) == 0.9
+    assert wall_collision_distance(scenario(name, dim=2).numerics) == 0.5
