@@ -78,10 +78,28 @@ def _fastest(state, n_fluid: int) -> list:
     return np.argsort(-np.linalg.norm(v, axis=1))[:5].tolist()
 
 
+def gas_kick_hint(model, slots, phases, numerics) -> str | None:
+    """The hint for a runaway whose fastest particles (fluid slots) are all of gas phases, or
+    None. Measured (docs/validation.md, the 2D air dam break): air trapped between the liquid and
+    a wall at an impact is kicked to 30-60 m/s in one step and slows down again within some
+    twenty steps; a blow-up keeps growing."""
+    if not phases or not len(slots):
+        return None
+    ph = model.arrays.phase.numpy()[np.asarray(slots, dtype=np.int64)]
+    if any(phases[k].kind != "gas" for k in ph):
+        return None
+    names = ", ".join(sorted({phases[k].name for k in ph}))
+    return (f"the fastest particles are all gas ({names}): light particles kicked by the "
+            "liquid's pressure, e.g. air trapped against a wall at an impact. Such a kick may "
+            "decay within some twenty steps (raise numerics.max_speed to see) or grow: then "
+            f"reduce numerics.courant (now {numerics.courant}) or numerics.dt_max")
+
+
 def check_step(model, state, numerics, counts, speed: float, courant: float, info,
-               max_speed: float, ids=None) -> None:
+               max_speed: float, ids=None, phases=None) -> None:
     """Raise SimulationError if the step just taken went unphysical. ``ids``: maps fluid slots
-    to particle ids (reorder.py), so that the message names the particles as outputs do.
+    to particle ids (reorder.py), so that the message names the particles as outputs do;
+    ``phases``: the scene's phase list, to say when the runaway particles are all gas.
 
     ``counts`` = [non-finite, escaped] fluid particles; ``info`` the PPE's SolveInfo."""
     nf = model.n_fluid
@@ -115,8 +133,10 @@ def check_step(model, state, numerics, counts, speed: float, courant: float, inf
              "Tank(headroom=...), the height spray may reach; elsewhere raise its walls)",
              detail=f"at {where}")
     if speed > max_speed:
+        fastest = _fastest(state, nf)
         fail(f"runaway velocity |u|max = {speed:.3g} m/s > limit {max_speed:.3g} m/s "
-             "(numerics.max_speed)", _fastest(state, nf), stability_hint(numerics, courant))
+             "(numerics.max_speed)", fastest,
+             gas_kick_hint(model, fastest, phases, numerics) or stability_hint(numerics, courant))
     if courant > 1.0:
         fail(f"Courant number {courant:.3g} > 1 (dt = {state.dt:.3g} s, |u|max = {speed:.3g} "
              "m/s)", _fastest(state, nf),

@@ -446,7 +446,7 @@ class Simulation:
         if self._timers is not None:
             self._timers.steps += 1
         guards.check_step(m, st, num, counts, speed, courant, info, self.max_speed_limit,
-                          ids=self.order.ids_of)
+                          ids=self.order.ids_of, phases=self.scene.phases)
         result = StepInfo(st.step, st.time, dt, courant, speed, info,
                           int(report[report_layout.REPORT_FREE_SURFACE]),
                           _time.perf_counter() - t0,

@@ -170,3 +170,21 @@ def test_the_air_scenarios_give_the_walls_0_9_l0_in_3d_only(name):
 
     assert wall_collision_distance(scenario(name, dim=3).numerics) == 0.9
     assert wall_collision_distance(scenario(name, dim=2).numerics) == 0.5
+
+
+def test_a_runaway_of_gas_particles_alone_gets_its_own_hint():
+    """The runaway guard's hint names the gas phase when the fastest particles are all gas (the
+    2D air dam break's one-step kicks at the impact, docs/validation.md), and keeps the
+    stability hint when a liquid particle is among them."""
+    from mpmps_warp.guards import gas_kick_hint
+
+    sc = scenario("still_water_air", dim=2, overrides=("numerics.l0=0.05",))
+    sim = Simulation(sc, "cpu")
+    m = sim.model
+    phase = m.arrays.phase.numpy()[: m.n_fluid]
+    gas = [int(k) for k in np.flatnonzero(phase == 1)[:3]]
+    liquid = int(np.flatnonzero(phase == 0)[0])
+    hint = gas_kick_hint(m, gas, sc.phases, sc.numerics)
+    assert hint is not None and "all gas (air)" in hint and "numerics.max_speed" in hint
+    assert gas_kick_hint(m, gas + [liquid], sc.phases, sc.numerics) is None
+    assert gas_kick_hint(m, gas, None, sc.numerics) is None
