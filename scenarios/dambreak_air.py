@@ -39,9 +39,9 @@ def scene(dim: int = 2, l0: float = 0.01) -> Scene:
         # at 0.1 the case is marginal, not robust. In 3D the walls get the collision distance
         # 0.9 l0: at l0 = 0.015 m, Courant 0.1, 0 containment corrections to t = 1 s instead of
         # 11,255 (results/air/dambreak_air_3d_l0_0.015_wcd09_2026-12-22.log); not in 2D, where
-        # it made no difference to the corrections and the runs at Courant 0.04 and 0.05 stopped
-        # at the wall impact (t = 0.31-0.33 s) that 0.5 l0 survives
-        # (results/air/dambreak_air_2d_ensemble_2026-12-22.log)
+        # the corrections are few either way (0-17 over Courant 0.04-0.1) and with 0.9 l0 the
+        # runs at Courant 0.04 and 0.05 stopped at the wall impact (t = 0.31-0.33 s) that 0.5 l0
+        # survives (results/air/dambreak_air_2d_ensemble_2026-12-22.log)
         numerics=Numerics(l0=l0, courant=0.05,
                           wall_collision_distance=0.9 if dim == 3 else None),
         physics=Physics(drag=True),
