@@ -69,11 +69,10 @@ def _cumulative(t, v):
     return np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(t))])
 
 
-def _running_mean(t, v, width, t_end, step=1e-3):
+def _running_mean(t, c, width, t_end, step=1e-3):
     """Mean of the piecewise-linear v(t) over [tau - width/2, tau + width/2] on a grid of
-    ``step`` up to t_end: from the cumulative integral of the raw series, so samples finer than
-    the grid are not aliased."""
-    c = _cumulative(t, v)
+    ``step`` up to t_end, from c = _cumulative(t, v), the integral of the raw series, so samples
+    finer than the grid are not aliased."""
     tg = np.arange(t[0] + 0.5 * width, min(t_end, t[-1]) - 0.5 * width + 0.5 * step, step)
     return (np.interp(tg + 0.5 * width, t, c) - np.interp(tg - 0.5 * width, t, c)) / width
 
@@ -105,9 +104,9 @@ def experiment(d: dict) -> dict:
         if k not in d:
             continue
         p = d[k]
-        mean5 = _running_mean(t, p, 5e-3, t_end)
-        above = np.flatnonzero(within & (p > 0.1 * e["peak_Pa"]))
         c = _cumulative(t, p)
+        mean5 = _running_mean(t, c, 5e-3, t_end)
+        above = np.flatnonzero(within & (p > 0.1 * e["peak_Pa"]))
         impulse = float(np.interp(t_end, t, c) - np.interp(0.0, t, c))
         out["pressures"][k] = {
             "span_s": [float(t[0]), t_end],
