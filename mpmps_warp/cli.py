@@ -107,6 +107,20 @@ class Progress:
             self.stream.flush()
 
 
+def _containment_note(r) -> str:
+    """What the containment count says: walls that let liquid through, spray over the rim, both."""
+    over, walls = r.containment_over_rim, r.containment_corrections - r.containment_over_rim
+    if not r.containment_corrections:
+        return ""
+    if not over:
+        return " (walls alone did not hold the liquid: see docs/validation.md)"
+    if not walls:
+        return (f" (all {over} above the rim, where the tank has no wall: spray that would have"
+                " overtopped; the walls held)")
+    return (f" ({walls} below the rim: walls alone did not hold the liquid, see "
+            f"docs/validation.md; {over} above the rim, spray that would have overtopped)")
+
+
 def _limit(fraction) -> str:
     return "off" if fraction is None else f"{100 * fraction:g} %"
 
@@ -131,8 +145,7 @@ def summary(sim, wall: float) -> str:
         f"(tolerance {sim.scene.numerics.ppe_tolerance:g})",
         f"guard rails      {r.courant_retries} step(s) redone for Courant overshoot; "
         f"{r.containment_corrections} particle-step(s) put back inside the tank"
-        + (" (walls alone did not hold the liquid: see docs/validation.md)"
-           if r.containment_corrections else ""),
+        + _containment_note(r),
         f"                 energy at most {100 * g.worst_energy_growth:+.2f} % over its start "
         f"(limit {_limit(num.energy_growth_limit)}); containment at most "
         f"{100 * g.worst_containment_share:.3g} % of particle-steps over "

@@ -27,7 +27,7 @@ PPE_MATRIX_PRECISIONS = ("auto", "float32")
 INTERFACE_PRESSURES = ("pair_density", "hu_adams")
 SOURCE_TERMS = ("density", "mixed", "hs", "ecs")
 PRECONDITIONERS = ("jacobi", "multigrid", "multigrid_additive")
-WALL_BOUNDARIES = ("wall_layer", "wet_wall", "mirror")
+WALL_BOUNDARIES = ("wall_layer", "wet_layer", "wet_wall", "mirror")
 FREE_SURFACE_TESTS = ("number_density", "asymmetry", "neighbour_count")
 SHIFTING = ("none", "lind2012")
 GRADIENTS = ("pmin", "cmps", "plain")
@@ -36,6 +36,13 @@ SURFACE_TENSION_MODELS = ("csf", "potential")  # kernels/surface_tension.py
 CSF_COLOURS = ("phase", "density")
 VISCOUS_STRESSES = ("laplacian", "full")  # kernels/explicit.py
 MAX_PARTICLES = 1e8  # a scene estimated above this is refused before any allocation
+
+
+def pressure_boundary(wall_boundary: str) -> str:
+    """The PPE's and the pressure gradient's treatment of the solid neighbours: wet_layer solves
+    the wall layer exactly as wall_layer does (dummies carry no pressure); only its walls' flags
+    differ (kernels/density.py, make_wall_wetness_kernel)."""
+    return "wall_layer" if wall_boundary == "wet_layer" else wall_boundary
 
 
 def setting(default, unit: str, doc: str):
@@ -213,7 +220,9 @@ class Numerics:
     restitution: float = setting(0.2, "1", "coefficient of restitution of the collision model")
     wall_boundary: str = setting(
         "wall_layer", "-", "wall_layer: the wall layer is solved in the PPE, dummies carry no "
-        "pressure | wet_wall: the wall layer is solved, never Dirichlet beside liquid, dummies "
+        "pressure | wet_layer: the same, and a wall particle within r_e of a submerged (not "
+        "free-surface) fluid particle is never Dirichlet | "
+        "wet_wall: the wall layer is solved, never Dirichlet beside liquid, dummies "
         "carry the mirror pressure p_i + rho g . r_ij | mirror: walls and dummies carry the liquid's pressure continued "
         "hydrostatically, p_j = p_i + rho g . r_ij, moved to the PPE's right-hand side (walls "
         "never Dirichlet); wall pressure extrapolated after the solve (Adami et al. 2012)")

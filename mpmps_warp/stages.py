@@ -49,11 +49,13 @@ import warp as wp
 
 from .geometry import moving_bodies
 from .motion import bed_level, containment_lower, still_water_level
+from .scene import pressure_boundary
 from .kernels.collision import make_collision_kernel
 from .kernels.containment import make_containment_kernel
 from .kernels.correction import (make_clamp_kernel, make_correction_kernel,
                                  make_pressure_minimum_kernel)
-from .kernels.density import make_flag_count_kernel, make_number_density_kernel
+from .kernels.density import (WET_RULES, make_flag_count_kernel, make_number_density_kernel,
+                               make_wall_wetness_kernel)
 from .kernels.diagnostics import make_diagnostics_kernels
 from .kernels.diagnostics import BLOCK, REPORT_SIZE
 from .kernels.explicit import (explicit_params_struct, make_gravity_kernel,
@@ -260,8 +262,8 @@ def number_density(ctx: StepContext) -> list:
     num = ctx.scene.numerics
     if num.free_surface == "neighbour_count" or num.surface_hysteresis > 0:
         return surface_test(ctx)
-    k = make_number_density_kernel(m.kernel, s, "cells", num.wall_boundary == "wet_wall",
-                                   num.free_surface == "asymmetry")
+    k = make_number_density_kernel(m.kernel, s, "cells",
+                                   asymmetry=num.free_surface == "asymmetry")
     x = ctx.x_star
     re, threshold = s(m.re_number_density), s(m.beta * m.n0)
     l0_delta = m.vec(m.l0, num.surface_asymmetry, 0.0)
@@ -275,17 +277,25 @@ def _flag_stages(ctx: StepContext, k, inputs: list, reads: tuple,
     free-surface flags, split over CPU threads), then counts the flagged fluid particles."""
     m, st, sc, x = ctx.model, ctx.state, ctx.scratch, ctx.x_star
     count = make_flag_count_kernel()
+    wet = None  # the wet boundaries: the walls' flags from their fluid neighbours
+    rule = ctx.scene.numerics.wall_boundary
+    if rule in WET_RULES and m.n_pressure > m.n_fluid:
+        wet = make_wall_wetness_kernel(m.scalar, rule)
+        wet_inputs = [ctx.grid.id, x, m.scalar(m.re_number_density), m.n_fluid]
 
     def launch():
         if before is not None:
             before()
         _split(k, m.n_total, ctx, inputs, [st.number_density, st.free_surface])
+        if wet is not None:
+            _launch(wet, m.n_pressure - m.n_fluid, ctx, wet_inputs, [st.free_surface])
         sc.free_surface_count.zero_()
         _launch(count, m.n_fluid, ctx, [st.free_surface], [sc.free_surface_count])  # no walls
 
+    kernels = (k, count) if wet is None else (k, wet, count)
     return [grid_stage(ctx, "neighbour grid for the PPE", lambda: x),
             Stage("number density + free surface", launch, reads,
-                  ("number_density", "free_surface"), (k, count))]
+                  ("number_density", "free_surface"), kernels)]
 
 
 def surface_test(ctx: StepContext) -> list:
@@ -295,8 +305,7 @@ def surface_test(ctx: StepContext) -> list:
     m, st = ctx.model, ctx.state
     s, num = m.scalar, ctx.scene.numerics
     hysteresis = num.surface_hysteresis > 0
-    k = make_surface_test_kernel(m.kernel, s, num.free_surface, hysteresis,
-                                 num.wall_boundary == "wet_wall")
+    k = make_surface_test_kernel(m.kernel, s, num.free_surface, hysteresis)
     prm = surface_params_struct(s)()
     h = float(num.surface_hysteresis)
     prm.re = s(m.re_number_density)
@@ -369,7 +378,8 @@ def wall_pressure(ctx: StepContext) -> Stage | None:
 def correction(ctx: StepContext) -> list:
     m, st, sc, num = ctx.model, ctx.state, ctx.scratch, ctx.scene.numerics
     s, a = m.scalar, m.arrays
-    k = make_correction_kernel(m.kernel, s, "cells", num.wall_boundary, num.pressure_gradient,
+    k = make_correction_kernel(m.kernel, s, "cells", pressure_boundary(num.wall_boundary),
+                               num.pressure_gradient,
                                num.gradient_correction, m.variable_density,
                                num.interface_pressure)
     rho = ctx.extra.get("rho", m.arrays.ppe_density)  # the PPE's densities: one operator pair
@@ -382,7 +392,8 @@ def correction(ctx: StepContext) -> list:
         pmin = wp.zeros(m.n_pressure, dtype=s, device=m.device)
         ctx.extra["p_min"] = (pmin, x)
         # the mirror pressures with the gradient's densities (smoothed in a variable-density scene)
-        kmin = make_pressure_minimum_kernel(m.kernel, s, num.wall_boundary, m.variable_density)
+        kmin = make_pressure_minimum_kernel(m.kernel, s, pressure_boundary(num.wall_boundary),
+                                            m.variable_density)
         density = (rho,) if m.variable_density else (a.phase, a.phase_density)
         stages.append(Stage("pressure minimum", lambda: _launch(kmin, m.n_pressure, ctx, [
             ctx.grid.id, unknowns, x, st.pressure, *density, unknowns, re, g],
@@ -403,11 +414,12 @@ def containment(ctx: StepContext) -> Stage | None:
     lower, upper = m.vec(*containment_lower(ctx.scene, m)), m.vec(*m.tank_upper)
     restitution = m.scalar(num.restitution)
     closed_axes = m.dim - 1 if ctx.scene.tank.open_top else m.dim  # a lid closes the last axis
+    open_axis = m.dim - 1 if ctx.scene.tank.open_top else -1
 
     def launch():
         sc.contained.zero_()
         _launch(k, m.n_fluid, ctx, [st.positions, st.velocities, lower, upper, closed_axes,
-                                    restitution], [sc.contained])
+                                    open_axis, restitution], [sc.contained])
 
     return Stage("tank containment", launch, ("positions", "velocities"),
                  ("positions", "velocities", "corrections"), (k,))

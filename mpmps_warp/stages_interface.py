@@ -18,6 +18,7 @@ from .kernels.bed import make_bed_drag_kernel
 from .kernels.correction import make_pressure_minimum_kernel
 from .kernels.surface_tension import (BAND, BAND_FREE, make_csf_kernels, make_potential_kernel,
                                       potential_coefficient, wall_factor)
+from .scene import pressure_boundary
 
 
 def _launch(kernel, dim, ctx, inputs, outputs):
@@ -80,7 +81,8 @@ def surface_tension(ctx):
             [x_out, v_out]), ("x*", "u*", "grid", "dt"), ("x*", "u*"), (k,))
     free = not ctx.scene.has_gas
     density_colour = num.csf_colour == "density" and not free and m.variable_density
-    variants = (num.wall_boundary, num.pressure_gradient, m.variable_density, density_colour,
+    variants = (pressure_boundary(num.wall_boundary), num.pressure_gradient, m.variable_density,
+                density_colour,
                 num.interface_pressure)
     kernels = make_csf_kernels(m.kernel, s, free, *variants)
     kg, ks, kk, kks, kc, kf = kernels
@@ -97,7 +99,7 @@ def surface_tension(ctx):
     rho_liquid = s(max([p.density for p in fluids if p.kind == "liquid"], default=1.0))
     extra = ()
     if num.pressure_gradient == "cmps":  # the pair term needs the neighbours' minimum
-        kmin = make_pressure_minimum_kernel(m.kernel, s, num.wall_boundary)
+        kmin = make_pressure_minimum_kernel(m.kernel, s, pressure_boundary(num.wall_boundary))
         extra = (kmin,)
 
     def launch():

@@ -62,7 +62,7 @@ class Scratch:
     speed2: wp.array  # scalar [max |u|^2]
     counts: wp.array  # int [non-finite, escaped]
     free_surface_count: wp.array  # int [flagged fluid particles]
-    contained: wp.array  # int [containment corrections]
+    contained: wp.array  # int [containment corrections, of them above an open tank's rim]
     energy: wp.array  # float64 [total, kinetic] energy of the fluid, J (J/m in 2D)
     report: wp.array  # float64, kernels/diagnostics.py layout
     no_iterations: wp.array  # int [0]: the report's CG fields when the host solved the PPE
@@ -85,7 +85,7 @@ class Scratch:
             last_speed=wp.zeros(1, dtype=wp.float64, device=dev),
             speed2=wp.zeros(1, dtype=s, device=dev), counts=wp.zeros(3, dtype=int, device=dev),
             free_surface_count=wp.zeros(1, dtype=int, device=dev),
-            contained=wp.zeros(1, dtype=int, device=dev),
+            contained=wp.zeros(2, dtype=int, device=dev),
             energy=wp.zeros(2, dtype=wp.float64, device=dev),
             report=wp.zeros(REPORT_SIZE + probes, dtype=wp.float64, device=dev),
             no_iterations=wp.zeros(1, dtype=int, device=dev),

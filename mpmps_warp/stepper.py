@@ -48,7 +48,7 @@ from .kernels.common import to_grid_points_kernel
 from .model import Model, build_model, hl_coefficient
 from .probes import ProbeSet
 from .reorder import ParticleOrder
-from .scene import Scene
+from .scene import Scene, pressure_boundary
 from .solvers.ppe import (AssemblyConstants, PressureSystem, SolveInfo, device_loop_supported,
                           resolve_solver, solve_info_from_device)
 from .stages import StepContext, build_stages, has_collision
@@ -75,6 +75,7 @@ class StepInfo:
     energy: float = 0.0  # J (J/m in 2D), total kinetic + potential energy of the fluid
     kinetic_energy: float = 0.0  # J (J/m in 2D)
     probes: dict = field(default_factory=dict)  # the scene's device probes: name -> value (SI)
+    contained_over_rim: int = 0  # of ``contained``, those above an open tank's rim (no wall there)
 
 
 @dataclass
@@ -87,11 +88,13 @@ class RunStats:
     dt_min: float = math.inf
     dt_max: float = 0.0
     containment_corrections: int = 0  # particle-steps put back inside the tank
+    containment_over_rim: int = 0  # of them, above an open tank's rim (spray; no wall there)
     courant_retries: int = 0  # steps redone with a smaller dt
 
     def add(self, info: StepInfo) -> None:
         self.steps += 1
         self.containment_corrections += info.contained
+        self.containment_over_rim += info.contained_over_rim
         self.courant_retries += info.retries
         self.wall_time += info.wall_time
         self.ppe_iterations_total += info.ppe.iterations
@@ -230,7 +233,8 @@ class Simulation:
         self.ppe = PressureSystem(unknowns, capacity, m.scalar, self.device,
                                   kernel_name=m.kernel, source=num.source_term,
                                   constants=constants, layout=ppe_layout, order=assembly_order,
-                                  spmv_tile=spmv_tile, boundary=num.wall_boundary,
+                                  spmv_tile=spmv_tile,
+                                  boundary=pressure_boundary(num.wall_boundary),
                                   preconditioner=num.ppe_preconditioner,
                                   domain=(m.domain_lower, m.domain_upper, m.dim),
                                   laplacian=num.laplacian, dim=m.dim,
@@ -454,7 +458,8 @@ class Simulation:
                           int(report[report_layout.REPORT_CONTAINED]), retries,
                           float(report[report_layout.REPORT_ENERGY]),
                           float(report[report_layout.REPORT_KINETIC]),
-                          self._probe_values(report))
+                          self._probe_values(report),
+                          int(report[report_layout.REPORT_OVER_RIM]))
         self.stats.add(result)
         self.last_info = result
         self.guards.check(st, result.energy, result.contained)

@@ -8,16 +8,19 @@ import warp as wp
 from mpmps_warp.kernels.containment import make_containment_kernel
 
 
-def _apply(x, v, lower, upper, dim, restitution=0.2):
+def _apply(x, v, lower, upper, dim, restitution=0.2, over_rim=False):
+    """The kernel on an open tank; returns x, v, the corrections (and those above the rim)."""
     k = make_containment_kernel(wp.float64)
     vec = wp.types.vector(3, wp.float64)
     xa = wp.array(np.asarray(x, float), dtype=vec, device="cpu")
     va = wp.array(np.asarray(v, float), dtype=vec, device="cpu")
-    count = wp.zeros(1, dtype=int, device="cpu")
+    count = wp.zeros(2, dtype=int, device="cpu")
     wp.launch(k, dim=len(x), device="cpu",
-              inputs=[xa, va, vec(*lower), vec(*upper), dim - 1, wp.float64(restitution)],
+              inputs=[xa, va, vec(*lower), vec(*upper), dim - 1, dim - 1,
+                      wp.float64(restitution)],
               outputs=[count])
-    return xa.numpy(), va.numpy(), int(count.numpy()[0])
+    n = count.numpy()
+    return (xa.numpy(), va.numpy(), int(n[0])) + ((int(n[1]),) if over_rim else ())
 
 
 def test_particles_inside_are_untouched():
@@ -47,6 +50,20 @@ def test_the_open_top_is_not_a_wall_2d():
     np.testing.assert_allclose(x2[0], x[0])  # above the rim: free
     np.testing.assert_allclose(x2[1], [0.0, 0.1, 0.0])
     np.testing.assert_allclose(v2[1], [0.2, 0.0, 0.0])
+
+
+def test_spray_above_the_rim_is_put_back_and_counted_apart_3d():
+    # Given an open 0.6 x 0.15 x 0.7 m tank: one particle through a side wall below the rim, two
+    # spray particles crossing the side walls' planes above it (where the tank has no wall)
+    x = [[0.3, 0.16, 0.5], [0.3, -0.01, 0.75], [0.62, 0.07, 1.1]]
+    v = [[0.0, 1.0, 0.0], [0.0, -1.0, 2.0], [1.0, 0.0, -1.0]]
+    x2, v2, n, over = _apply(x, v, (0, 0, 0), (0.6, 0.15, 0.7), dim=3, over_rim=True)
+    # then all three are put back on the faces' planes, and the two above the rim counted apart
+    assert (n, over) == (3, 2)
+    np.testing.assert_allclose(x2, [[0.3, 0.15, 0.5], [0.3, 0.0, 0.75], [0.6, 0.07, 1.1]])
+    # a particle that is only above the rim, inside the planes, is no correction at all
+    assert _apply([[0.3, 0.07, 1.2]], [[0, 0, 1.0]], (0, 0, 0), (0.6, 0.15, 0.7), dim=3,
+                  over_rim=True)[2:] == (0, 0)
 
 
 # --- in a run ----------------------------------------------------------------------------------
@@ -228,3 +245,16 @@ def test_wall_collisions_alone_keep_the_collision_stage():
     none = Simulation(_wall_scene(collision_distance=0.0))
     assert "collision" not in none.stage_names
 
+
+
+def test_the_summary_tells_walls_that_let_liquid_through_from_spray_over_the_rim():
+    from mpmps_warp.cli import _containment_note
+    from mpmps_warp.stepper import RunStats
+
+    assert _containment_note(RunStats()) == ""
+    walls = _containment_note(RunStats(containment_corrections=5))
+    assert "walls alone did not hold" in walls
+    spray = _containment_note(RunStats(containment_corrections=5, containment_over_rim=5))
+    assert "all 5 above the rim" in spray and "did not hold" not in spray
+    both = _containment_note(RunStats(containment_corrections=5, containment_over_rim=2))
+    assert "3 below the rim" in both and "2 above the rim" in both

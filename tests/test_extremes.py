@@ -225,7 +225,11 @@ def test_nan_injected_into_one_particle_stops_the_next_step_naming_it(tmp_path):
 
 # ------------------------------------------------------------------ long still water
 def test_ten_seconds_of_still_water(tmp_path):
-    # 0.1 m of water at l0 = 0.02 m (5 layers), 1000 steps of at most 10 ms
+    # 0.1 m of water at l0 = 0.02 m (5 layers), 1000 steps of at most 10 ms. Over 10 s this case
+    # is chaotic: of four round-off variants (the reordering every 0 / 50 / 100 / 200 steps) the
+    # one at 200 has a burst of motion that takes the energy 0.4 % over its start
+    # (results/pressure/wet_layer_2026-12-22/still_water_energy_ensemble.log);
+    # a change of round-off that fails the energy line below wants that log read first
     scene = load_scene(HYDROSTATIC, dim=2, overrides=[
         "numerics.l0=0.02", "blocks.0.upper=(0.1, 0.1)", "tank.upper=(0.1, 0.2)",
         "numerics.dt_max=0.01"])

@@ -382,3 +382,39 @@ def test_cuda_graph_with_the_wall_collision_distance(mode):
         np.testing.assert_array_equal(a[k], b[k])
     nf = cpu.model.n_fluid
     assert np.abs(a["positions"][:nf] - c["positions"][:nf]).max() < 1e-6 * cpu.model.l0
+
+
+@CUDA
+def test_compressible_air_and_the_balanced_csf_force_on_cuda():
+    # Given water under compressible air with surface tension through the Hu & Adams gradient
+    # (the csf "interface" variant and the compressible PPE rows, both new since the last CUDA
+    # run), at a fixed dt
+    import dataclasses
+
+    from mpmps_warp import AIR_COMPRESSIBILITY
+    from test_restart_state import _air_and_water
+
+    def scene():
+        s = _air_and_water()
+        phases = [dataclasses.replace(p, compressibility=AIR_COMPRESSIBILITY)
+                  if p.kind == "gas" else p for p in s.phases]
+        return dataclasses.replace(
+            s, phases=phases,
+            physics=dataclasses.replace(s.physics, surface_tension=0.072),
+            numerics=dataclasses.replace(s.numerics, interface_pressure="hu_adams", dt=2e-4,
+                                         ppe_tolerance=1e-8))
+
+    graph = Simulation(scene(), "cuda:0", graph=True)
+    eager = Simulation(scene(), "cuda:0", graph=False)
+    cpu = Simulation(scene(), "cpu")
+    assert cpu.scene.compressible_phases
+    a, ia = run(graph, 15)
+    b, _ = run(eager, 15)
+    c, ic = run(cpu, 15)
+    # Then the captured step is the launch-by-launch step bit for bit, and the CPU's closely
+    for k in ("positions", "velocities", "pressure"):
+        np.testing.assert_array_equal(a[k], b[k])
+    assert all(i.ppe.converged for i in ia + ic)
+    nf = cpu.model.n_fluid
+    assert np.abs(a["positions"][:nf] - c["positions"][:nf]).max() < 1e-6 * cpu.model.l0
+    assert np.abs(a["pressure"] - c["pressure"]).max() < 1e-5 * np.abs(c["pressure"]).max()

@@ -79,7 +79,8 @@ def _hydrostatic(*overrides, dim=2):
 
 OPTIONS = [
     ("numerics.wall_boundary='wet_wall'",), ("numerics.wall_boundary='mirror'",),
-    ("numerics.free_surface='asymmetry'",), ("numerics.shifting='lind2012'",),
+    ("numerics.wall_boundary='wet_layer'",), ("numerics.free_surface='asymmetry'",),
+    ("numerics.shifting='lind2012'",),
     ("numerics.source_term='hs'",), ("numerics.source_term='ecs'",),
     ("numerics.gradient_correction=True",), ("numerics.laplacian='hl'",),
 ]
@@ -110,8 +111,9 @@ def test_mirror_boundary_solves_for_the_liquid_only_and_extrapolates_the_wall():
     np.testing.assert_allclose(p[floor], 1000.0 * 9.81 * 0.3, rtol=0.03)
 
 
-def test_wet_walls_are_never_dirichlet_beside_liquid():
-    sim = Simulation(_hydrostatic("numerics.wall_boundary='wet_wall'"), "cpu")
+@pytest.mark.parametrize("wall", ["wet_wall", "wet_layer"])
+def test_wet_walls_are_never_dirichlet_beside_liquid(wall):
+    sim = Simulation(_hydrostatic(f"numerics.wall_boundary='{wall}'"), "cpu")
     sim.step()
     m = sim.model
     x, fs = sim.state.positions.numpy(), sim.state.free_surface.numpy()
@@ -119,6 +121,56 @@ def test_wet_walls_are_never_dirichlet_beside_liquid():
     beside = wall[x[wall, 1] < 0.28]  # the side walls below the surface and the floor
     dry = wall[x[wall, 1] > 0.35]  # side walls above the water (0.3 m) by more than r_e
     assert (fs[beside] == 0).all() and (fs[dry] == 1).all()
+
+
+def test_wet_layer_walls_above_still_water_keep_the_density_test():
+    # wet_wall keeps every wall within r_e of any liquid; wet_layer only those within r_e of
+    # submerged (unflagged) liquid: the side walls just above the 0.3 m surface (z = 0.305 m)
+    # see only the free-surface row within r_e = 2.1 l0, so they stay Dirichlet there (on the
+    # wet_wall rule the wall column up to 2 l0 above still water carried 130-430 Pa)
+    flags = {}
+    for wall in ("wet_wall", "wet_layer"):
+        sim = Simulation(_hydrostatic(f"numerics.wall_boundary='{wall}'"), "cpu")
+        sim.step()
+        m = sim.model
+        x, fs = sim.state.positions.numpy(), sim.state.free_surface.numpy()
+        walls = np.arange(m.n_fluid, m.n_pressure)
+        above = walls[(x[walls, 1] > 0.30) & (x[walls, 1] < 0.31)]
+        below = walls[x[walls, 1] < 0.28]
+        flags[wall] = fs[above], fs[below]
+        assert len(above) == 2 and (fs[below] == 0).all()
+    assert (flags["wet_wall"][0] == 0).all() and (flags["wet_layer"][0] == 1).all()
+
+
+def test_wet_wall_counts_the_floor_twice_and_wet_layer_once():
+    # wet_wall's dummies carry p_i + rho g . r_ij (a Neumann condition dp/dn = rho g . n in the
+    # PPE) while the source already sees the liquid falling into the wall at rest (the
+    # divergence of u* = -g dt against u = 0): the first solve carries the column's weight twice,
+    # and the floor row is then lifted until its number-density deficit cancels the extra
+    # source. wet_layer keeps the wall layer's rows of wall_layer (dummies without pressure).
+    rgh = 1000.0 * 9.81 * 0.3
+    l0 = 0.01
+    out = {}
+    for wall in ("wet_wall", "wet_layer"):
+        sim = Simulation(_hydrostatic(f"numerics.wall_boundary='{wall}'",
+                                      "numerics.reorder_interval=0"), "cpu")  # ids stay put
+        m = sim.model
+        x0 = sim.state.positions.numpy()
+        floor = np.arange(m.n_fluid, m.n_pressure)
+        floor = floor[(x0[floor, 1] < 0) & (x0[floor, 0] > 0.0) & (x0[floor, 0] < 0.3)]
+        bottom = np.nonzero(x0[: m.n_fluid, 1] < l0)[0]
+        sim.step()
+        first = sim.state.pressure.numpy()[floor].mean() / rgh
+        for _ in range(299):
+            sim.step()
+        lift = sim.state.positions.numpy()[bottom, 1].mean() - 0.5 * l0
+        n = sim.state.number_density.numpy()[bottom].mean() / m.n0
+        out[wall] = first, lift / l0, n
+    (first_w, lift_w, n_w), (first_l, lift_l, n_l) = out["wet_wall"], out["wet_layer"]
+    # measured: 1.94 and 0.95 rho g H; +0.038 and -0.011 l0; n / n0 0.971 and 0.998
+    assert 1.8 < first_w < 2.1 and 0.9 < first_l < 1.05
+    assert lift_w > 0.03 and abs(lift_l) < 0.02
+    assert n_w < 0.98 and n_l > 0.99
 
 
 def test_asymmetry_test_keeps_an_expanded_interior_particle_wet():

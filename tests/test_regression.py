@@ -17,7 +17,13 @@ p_min,i) sum_j e_ij, one pass; issue 14's fused passes). Against the previous re
 density source); 3e-8 m, 3e-6 (float32, fixed dt: float32's own round-off). The 300-step case
 was regenerated once more when the particle reordering became the default
 (numerics.reorder_interval = 100: sorted before steps 101 and 201, the state compared in
-particle-id order): 2.1e-12 m, 8e-11 of p_max. A
+particle-id order): 2.1e-12 m, 8e-11 of p_max. The 3D case was regenerated when
+scenarios/dambreak.py put its 3D walls on wet walls with a wall collision distance of 0.9 l0
+(issue 9, a change of physics on purpose: after 10 steps max |dx| 3.3e-4 m, max |du| 0.048 m/s,
+max |dp| 216 Pa of p_max 1,152 Pa, from the dummies' mirror pressure beside the walls), and
+again the same day when they became wet_layer walls (no mirror pressure; against the wet_wall
+reference max |dx| 1.4e-4 m, max |du| 0.021 m/s, max |dp| 86 Pa), and once more when wet_layer's
+walls took the submerged-liquid rule (max |dx| 4.9e-5 m, max |du| 0.0087 m/s, max |dp| 38 Pa). A
 change that is meant to leave results alone must reproduce them exactly; a change that alters
 the physics on purpose regenerates them with ``python tools/regression.py --update`` and says so
 in its commit message.

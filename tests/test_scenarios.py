@@ -69,7 +69,9 @@ def test_one_step_of_every_scenario_is_physical(path):
     assert info.contained == 0
 
     # from rest (or the blocks' velocities) one step of gravity and pressure changes the speed
-    # by about g dt (measured at most 1.9 g dt, at the dam-break face)
+    # by about g dt (measured at most 1.9 g dt, at the dam-break face; 1.75 g dt at the 3D
+    # column's toe on its wet_layer walls; 3.42 there on wet_wall, whose first solve counts the
+    # floor's weight twice, docs/method.md (M25))
     g = float(np.linalg.norm(scene.gravity))
     u0 = max([float(np.linalg.norm(b.velocity)) for b in scene.blocks if b.velocity] + [0.0])
     # (the liquid: a gas beside a collapsing liquid is driven by the liquid's pressure field)

@@ -140,7 +140,8 @@ def test_bad_solids_are_refused_in_one_line(change, field):
                                     {"solids": [SolidBox((0.5, 0.0), (0.6, 0.05),
                                                          motion=LinearMotion((0.0, 0.1)))]}])
 def test_moving_solids_are_refused_with_the_boundaries_that_assume_walls_at_rest(wall, change):
-    """mirror / wet_wall give solid neighbours p_i + rho g . r_ij: no wall acceleration."""
+    """mirror / wet_wall give solid neighbours p_i + rho g . r_ij: no wall acceleration
+    (wet_layer, which gives them no pressure, takes moving solids)."""
     import dataclasses
 
     scene = flume(**change)
@@ -151,6 +152,25 @@ def test_moving_solids_are_refused_with_the_boundaries_that_assume_walls_at_rest
     assert err.value.field == "numerics.wall_boundary"
     assert "wall_layer" in str(err.value) and "\n" not in str(err.value)
     flume(**change).validate()  # the default wall_layer takes them
+    # and so does wet_layer, which solves the wall layer as wall_layer does
+    dataclasses.replace(scene, numerics=dataclasses.replace(scene.numerics,
+                                                            wall_boundary="wet_layer")).validate()
+
+
+def test_a_piston_pushes_the_liquid_on_wet_layer_walls():
+    """wet_layer with a moving piston: the liquid is pushed (none behind the piston, the front
+    of the piston wetted and never Dirichlet) and the run stays within the guard rails."""
+    import dataclasses
+
+    s = flume(wavemaker=PistonWavemaker(0.03, 4.0, ramp_periods=0.0))
+    s = dataclasses.replace(s, numerics=dataclasses.replace(s.numerics, wall_boundary="wet_layer"))
+    sim = Simulation(s)
+    sim.run(t_end=0.3)
+    x = sim.fluid_positions()
+    a = moving_bodies(s, sim.model.initial_positions, sim.model.n_fluid)[0].parameters[0]
+    piston = waves.piston_motion(sim.state.time, a, 4.0, 0.0)[0]
+    assert piston > 0.01 and x[:, 0].min() > piston
+    assert sim.stats.containment_corrections == 0
 
 
 # ---------------------------------------------------------------------- moving walls

@@ -11,7 +11,8 @@ copies the fluid positions to the host and records every particle the stage move
 time, its position and velocity before, the displacement, its free-surface flag and pressure.
 It prints, per tank face, the number of corrections, the distinct particles, the time span, the
 largest depth beyond the face in l0 (a depth of 0.5 l0 would put the centre on the wall row's
-plane), the share flagged free surface, and how many were beyond the wall row's plane. With
+plane), the share flagged free surface, how many were beyond the wall row's plane, and how many
+were above an open tank's rim, where the faces go on as the headroom's sides but there is no wall. With
 ``--json`` the events go to that file. Costs one host copy per step (the CPU run is ~1.5x slower).
 """
 
@@ -56,14 +57,16 @@ def watch(sim) -> list:
     return events
 
 
-def faces(events: list, l0: float) -> list[dict]:
-    """Per tank face: counts, time span, depth beyond the face [l0], free-surface share."""
+def faces(events: list, l0: float, rim: float | None = None) -> list[dict]:
+    """Per tank face: counts, time span, depth beyond the face [l0], free-surface share, and
+    (open tanks, ``rim`` the walls' top in the last axis) how many were above the rim."""
     import numpy as np
 
     if not events:
         return []
     dx = np.array([e["dx"] for e in events])
     t = np.array([e["t"] for e in events])
+    height = np.array([e["x"][len(e["x"]) - 1] for e in events])
     axis = np.abs(dx).argmax(axis=1)
     side = np.sign(dx[np.arange(len(dx)), axis])  # + : pushed up, off a lower face
     out = []
@@ -78,6 +81,7 @@ def faces(events: list, l0: float) -> list[dict]:
                         "t_first": float(t[sel].min()), "t_last": float(t[sel].max()),
                         "depth_max_l0": float(depth.max()),
                         "beyond_wall_row": int((depth >= 0.5).sum()),
+                        "above_rim": int((height[sel] > rim).sum()) if rim is not None else 0,
                         "free_surface_share": float(np.mean([events[k]["free_surface"]
                                                              for k in sel]))})
     return out
@@ -101,7 +105,8 @@ def main(argv=None) -> int:
 
     scene = load_scene(a.scenario, a.dim, a.overrides, a.params)
     t_end = scene.t_end if a.t_end is None else a.t_end
-    sim = Simulation(scene, a.device)
+    # launch by launch: the wrapped stage reads the positions back, which a captured graph forbids
+    sim = Simulation(scene, a.device, graph=False)
     events = watch(sim)
     t0, status = time.perf_counter(), "ok"
     try:
@@ -110,17 +115,18 @@ def main(argv=None) -> int:
     except SimulationError as exc:
         status = f"stopped: {exc}"
     wall = time.perf_counter() - t0
-    table = faces(events, sim.model.l0)
+    rim = sim.model.tank_upper[scene.dim - 1] if scene.tank.open_top else None
+    table = faces(events, sim.model.l0, rim)
     print(f"{scene.name}, l0 = {sim.model.l0:g} m, {sim.model.n_fluid} fluid: {sim.state.step} "
           f"steps to t = {sim.state.time:.4g} s, {len(events)} corrections, "
           f"{len({e['i'] for e in events})} particles, {wall:.0f} s; {status}")
     print("| face | corrections | particles | t [s] | depth beyond face, max [l0] | beyond the "
-          "wall row | flagged free surface |")
-    print("| --- | --- | --- | --- | --- | --- | --- |")
+          "wall row | flagged free surface | above the rim (no wall) |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for r in table:
         print(f"| {r['face']} | {r['corrections']} | {r['particles']} | {r['t_first']:.3f}-"
               f"{r['t_last']:.3f} | {r['depth_max_l0']:.3f} | {r['beyond_wall_row']} | "
-              f"{100 * r['free_surface_share']:.0f} % |")
+              f"{100 * r['free_surface_share']:.0f} % | {r['above_rim']} |")
     if a.json:
         Path(a.json).parent.mkdir(parents=True, exist_ok=True)
         Path(a.json).write_text(json.dumps({

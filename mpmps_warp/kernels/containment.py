@@ -12,8 +12,11 @@ the collision model's restitution coefficient e,
 
     x_a <- clamp(x_a, lower_a, upper_a),   u_a <- -e u_a if it points outwards,
 
-and every correction is counted (``corrections``) and reported by the run summary, so a run that
-leans on it says so.
+and every correction is counted (``corrections[0]``) and reported by the run summary, so a run
+that leans on it says so. Above the rim of an open tank there is no wall: the faces continue
+upwards as the sides of the domain's headroom, and a spray particle that crosses one there is put
+back as well, but counted apart too (``corrections[1]``), since it says that the flow would
+overtop the tank (which the model does not follow), not that a wall let the liquid through.
 """
 
 import functools
@@ -34,12 +37,16 @@ def make_containment_kernel(scalar):
         lower: vec,  # inner faces of the walls, m
         upper: vec,
         closed_axes: int,  # axes 0 .. closed_axes-1 have walls on both sides; the last has a floor
+        open_axis: int,  # the open top's axis (upper[open_axis] is the rim), -1 in a closed tank
         restitution: scalar,
         corrections: wp.array(dtype=int),
     ):
         i = wp.tid()
         xi = x[i]
         vi = v[i]
+        over_rim = False
+        if open_axis >= 0:
+            over_rim = xi[open_axis] > upper[open_axis]
         hit = False
         for a in range(3):
             if a <= closed_axes:
@@ -58,5 +65,7 @@ def make_containment_kernel(scalar):
             x[i] = xi
             v[i] = vi
             wp.atomic_add(corrections, 0, 1)
+            if over_rim:
+                wp.atomic_add(corrections, 1, 1)
 
     return contain_in_tank

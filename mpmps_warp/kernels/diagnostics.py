@@ -39,7 +39,8 @@ REPORT_ATOL2 = 8  # (tol ||b||)^2 of the device-side CG
 REPORT_CONTAINED = 9  # fluid particles put back inside the tank by the containment stage
 REPORT_ENERGY = 10  # J (J/m in 2D), total kinetic + potential energy of the fluid
 REPORT_KINETIC = 11  # J (J/m in 2D), kinetic energy of the fluid
-REPORT_SIZE = 12  # the scene's device probes follow (kernels/probes.py)
+REPORT_OVER_RIM = 12  # of REPORT_CONTAINED, those above an open tank's rim (spray, no wall there)
+REPORT_SIZE = 13  # the scene's device probes follow (kernels/probes.py)
 BLOCK = 256  # threads per block of the block-reduced kernel
 
 
@@ -139,6 +140,7 @@ def make_diagnostics_kernels(scalar, block_reduced: bool = False):
         out[REPORT_RNORM2] = wp.float64(cg_rnorm2[0])
         out[REPORT_ATOL2] = wp.float64(cg_atol2[0])
         out[REPORT_CONTAINED] = wp.float64(contained[0])
+        out[REPORT_OVER_RIM] = wp.float64(contained[1])
         out[REPORT_ENERGY] = energy[0]
         out[REPORT_KINETIC] = energy[1]
         last_speed[0] = wp.sqrt(wp.max(s2, wp.float64(0.0)))

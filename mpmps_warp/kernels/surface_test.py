@@ -35,8 +35,8 @@ flagged when n*_i < (beta - h) n0, one that was flagged is released only when n*
 to step (a Schmitt trigger; the same idea as the two thresholds of Lee et al. 2011, applied in
 time). The other tests (neighbour count, asymmetry) are applied without a band.
 
-Walls and the pin are treated as in kernels/density.py (wet walls: a wall particle is flagged only
-when dry; the pin is always flagged). One thread per particle writes only particle i's entries,
+The pin is treated as in kernels/density.py (always flagged), and the wet wall boundaries' wall
+flags are set after this kernel (kernels/density.py, make_wall_wetness_kernel). One thread per particle writes only particle i's entries,
 so the kernel may be split over CPU threads (trailing ``thread_offset, thread_stride``).
 """
 
@@ -45,7 +45,6 @@ import functools
 import warp as wp
 
 from .common import grid_point_func, particle_of, vec_type
-from .density import liquid_neighbour_func
 from .operators import make_operators
 
 TESTS = ("number_density", "asymmetry", "neighbour_count")
@@ -70,7 +69,7 @@ def surface_params_struct(scalar):
 
 @functools.lru_cache(maxsize=None)
 def make_surface_test_kernel(kernel_name: str, scalar, test: str, hysteresis: bool,
-                             wet_walls: bool = False, order: str = "cells"):
+                             order: str = "cells"):
     if test not in TESTS:
         raise ValueError(f"unknown free-surface test {test!r}; use one of {TESTS}")
     vec = vec_type(scalar)
@@ -92,7 +91,6 @@ def make_surface_test_kernel(kernel_name: str, scalar, test: str, hysteresis: bo
                     c += scalar(1.0)
         return c
 
-    has_liquid_neighbour = liquid_neighbour_func(scalar)
 
     @wp.kernel(module="unique")
     def surface_test(grid: wp.uint64, count: int, x: wp.array(dtype=vec), prm: Params,
@@ -116,9 +114,6 @@ def make_surface_test_kernel(kernel_name: str, scalar, test: str, hysteresis: bo
             if surface and i < prm.n_fluid:
                 g = ops.concentration_gradient_sum(grid, x, prm.re, i)
                 surface = prm.l0 * wp.length(g) > prm.delta * s
-        if wp.static(wet_walls):
-            if i >= prm.n_fluid:
-                surface = not has_liquid_neighbour(grid, x, prm.re, prm.n_fluid, i)
         if i == prm.pin:
             surface = True
         flag = wp.int32(0)
