@@ -128,6 +128,13 @@ class Tank:
     ``headroom`` (m, open tanks): how far above the rim spray may fly before a particle counts as
     having left the domain (which stops the run); default None = one tank height. A violent
     impact at fine resolution throws droplets higher (a droplet at speed v rises v^2 / 2g).
+
+    ``free_slip``: faces whose walls exert no tangential stress on the fluid (the viscous term
+    sees the fluid's own tangential velocity there; method.md M40), e.g. ``("x-", "x+")`` for the
+    side walls of a 2D tank. Faces are named by axis and side: ``x-``, ``x+``, then ``y-``,
+    ``y+`` and, in 3D, ``z-``, ``z+``; the last axis is vertical (its ``-`` face is the floor,
+    ``+`` the lid of a closed tank). Default: every wall no-slip. Pressure, number density and
+    collision are those of any wall.
     """
 
     lower: tuple
@@ -135,6 +142,13 @@ class Tank:
     phase: str = "wall"
     open_top: bool = True
     headroom: float | None = None
+    free_slip: tuple = ()
+
+
+def slip_face(dim: int, axis: int, side: str) -> str:
+    """The name of the tank face on ``axis`` (0 = x) and ``side`` ('-' or '+'), as
+    ``Tank.free_slip`` takes it; '' for an axis the scene does not have."""
+    return f"{'xyz'[axis]}{side}" if axis < dim else ""
 
 
 @dataclass

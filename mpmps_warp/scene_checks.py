@@ -10,7 +10,7 @@ from .errors import ScenarioError
 from .scene import (FREE_SURFACE_TESTS, GRADIENTS, INTERFACE_PRESSURES, KERNELS, LAPLACIANS,
                     MAX_PARTICLES, PHASE_KINDS,
                     PPE_MATRIX_PRECISIONS, PPE_SOLVERS, PRECISIONS, PRECONDITIONERS, SHIFTING,
-                    SOURCE_TERMS,
+                    SOURCE_TERMS, slip_face,
                     VISCOUS_STRESSES, WALL_BOUNDARIES, FluidBlock, FluidSphere, FluidWaveBlock, Numerics, Phase,
                     Physics, Scene, Tank)
 
@@ -111,6 +111,24 @@ def _check_tank(s: Scene, names: set) -> None:
                   "leave headroom at None, or open the top")
     if s.phase(t.phase).kind != "solid":
         _fail("tank.phase", f"phase {t.phase!r} is not solid", "walls need a phase of kind 'solid'")
+    faces = [slip_face(s.dim, a, side) for a in range(s.dim) for side in "-+"]
+    if isinstance(t.free_slip, str) or not isinstance(t.free_slip, (tuple, list)):
+        _fail("tank.free_slip", f"must be a tuple of face names, got {t.free_slip!r}",
+              f"give e.g. free_slip=('x-', 'x+'); faces: {', '.join(faces)}")
+    for f in t.free_slip:
+        if f not in faces:
+            _fail("tank.free_slip", f"unknown face {f!r} for a {s.dim}D tank",
+                  f"use some of {', '.join(faces)} (last axis vertical: '-' floor, '+' lid)")
+    if len(set(t.free_slip)) != len(t.free_slip):
+        _fail("tank.free_slip", f"a face is named twice in {tuple(t.free_slip)}",
+              "name each face once")
+    lid = slip_face(s.dim, s.dim - 1, "+")
+    if t.open_top and lid in t.free_slip:
+        _fail("tank.free_slip", f"face {lid!r} is the open top: it has no wall",
+              "leave it out, or close the tank (open_top=False)")
+    if s.wavemaker is not None and "x-" in t.free_slip:
+        _fail("tank.free_slip", "face 'x-' is the piston wavemaker's (it replaces that wall)",
+              "leave 'x-' out of free_slip")
 
 
 

@@ -49,7 +49,7 @@ import warp as wp
 
 from .geometry import moving_bodies
 from .motion import bed_level, containment_lower, still_water_level
-from .scene import pressure_boundary
+from .scene import pressure_boundary, slip_face
 from .kernels.collision import make_collision_kernel
 from .kernels.containment import make_containment_kernel
 from .kernels.correction import (make_clamp_kernel, make_correction_kernel,
@@ -143,12 +143,22 @@ def explicit_forces(ctx: StepContext) -> list:
         return [Stage("gravity", lambda: _launch(k, m.n_fluid, ctx, [
             st.positions, st.velocities, g, sc.step], [sc.x_pred, sc.v_pred]),
             ("positions", "velocities", "dt"), ("x*", "u*"), (k,))]
+    tank = ctx.scene.tank
     k = make_viscosity_gravity_kernel(m.kernel, s, "cells", ctx.scene.harmonic_viscosity,
-                                      ctx.scene.numerics.viscous_stress == "full")
+                                      ctx.scene.numerics.viscous_stress == "full",
+                                      bool(tank.free_slip))
     prm = explicit_params_struct(s)()
     prm.re, prm.lap_coef, prm.gravity = s(m.re_laplacian), s(m.laplacian_coefficient), \
         m.vec(*m.gravity)
     prm.re_grad, prm.grad_coef = s(m.re_gradient), s(m.gradient_coefficient)
+    if tank.free_slip:  # the free-slip faces (kernels/explicit.py; 2D: z unbounded)
+        pad = (3 - ctx.scene.dim)
+        prm.tank_lower = m.vec(*tank.lower, *(-1e30,) * pad)
+        prm.tank_upper = m.vec(*tank.upper, *(1e30,) * pad)
+        prm.slip_lower = m.vec(*(float(slip_face(ctx.scene.dim, a, "-") in tank.free_slip)
+                                 for a in range(3)))
+        prm.slip_upper = m.vec(*(float(slip_face(ctx.scene.dim, a, "+") in tank.free_slip)
+                                 for a in range(3)))
     return [grid_stage(ctx, "neighbour grid at x^n", lambda: st.positions),
             Stage("viscosity + gravity", lambda: _split(k, m.n_total, ctx, [
                 ctx.grid.id, m.n_fluid, st.positions, st.velocities, a.phase, a.phase_viscosity,

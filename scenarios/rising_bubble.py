@@ -6,9 +6,10 @@ A bubble of radius 0.25 centred at (0.5, 0.5) in a closed 1 x 2 tank of liquid (
 mu_1 = 10), g = 0.98, until t = 3: case 1 rho_2 = 100, mu_2 = 1, sigma = 24.5 (Re 35, Eo 10);
 case 2 rho_2 = 1, mu_2 = 0.1, sigma = 1.96 (Re 35, Eo 125). The bubble is a gas phase of the
 variable-density PPE; surface tension is ``physics.surface_tension`` (kernels/surface_tension.py).
-The benchmark's lateral walls are free-slip; here all walls are the tank's no-slip walls (the
-code has no slip wall), see docs/validation.md. Probes: the bubble's centre of mass y_c, rise
-velocity v_c and circularity (sensors.py), and the largest fluid speed.
+The benchmark's walls: no-slip floor and lid, free-slip lateral walls (``Tank(free_slip=...)``;
+until 2026-12-22 they were no-slip here, which slowed the bubble: docs/validation.md).
+Probes: the bubble's centre of mass y_c, rise velocity v_c and circularity (sensors.py), and
+the largest fluid speed.
 
     python -m mpmps_warp scenarios/rising_bubble.py --param case=1 --param l0=0.025
     python -m mpmps_warp scenarios/rising_bubble.py --dim 3 --param l0=0.05   # the 3D analogue
@@ -51,7 +52,9 @@ def scene(case: int = 1, l0: float = 0.025, dim: int = 2, dt_max: float | None =
                 Phase("bubble", "gas", density=rho2, kinematic_viscosity=mu2 / rho2),
                 Phase("wall", "solid", density=rho1)],
         blocks=[FluidBlock("liquid", lo, up), FluidSphere("bubble", centre, radius)],
-        tank=Tank(lo, up, open_top=False),
+        # the benchmark's lateral walls are free-slip, its floor and lid no-slip
+        tank=Tank(lo, up, open_top=False,
+                  free_slip=("x-", "x+") + (("y-", "y+") if dim == 3 else ())),
         t_end=float(p["end_time"]),
         # dt_max None: 0.2 l0 / max(sqrt(2 g H), capillary). Case 1 takes Hu & Adams' interface
         # pressure (with the csf force through the same gradient): V_max +10.7 / +10.0 % at l0 =

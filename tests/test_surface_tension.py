@@ -5,6 +5,7 @@ probes and the refusals."""
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -156,3 +157,34 @@ def test_phase_probes_give_the_centroid_rise_velocity_and_circularity():
     with pytest.raises(ScenarioError, match="probes\\[0\\].phase"):
         sc.probes = [PhaseCentroid("yc", "wall")]
         sc.validate()
+
+
+def test_hysings_reference_curve_agrees_with_its_table_and_scores_itself_zero():
+    # Given the digitized case-1 curves and the TP2D table values of the same paper, then the
+    # curve's largest V is the table's V_max (0.3 %, a digitization) near its time, and its last
+    # y_c carried on at the last V reaches the table's y_c(3) (0.2 %)
+    from mpmps_warp.validation.cases import CaseResult
+    from mpmps_warp.validation.interface import _bubble_metrics, hysing_reference, hysing_series
+
+    ref, curves = hysing_reference(1), hysing_series(1)
+    tv, v = curves["V"]
+    ty, y = curves["y_c"]
+    assert len(tv) == len(ty) == 11 and np.all(np.diff(tv) > 0)
+    assert abs(v.max() / ref["V_max"] - 1.0) < 3e-3
+    assert abs(tv[np.argmax(v)] - ref["t_V_max"]) < 0.1
+    assert abs((y[-1] + (3.0 - ty[-1]) * v[-1]) / ref["y_c_t3"] - 1.0) < 2e-3
+    assert hysing_series(2) == {}
+    # and a run whose V follows the curve scores 0 early and late (the metrics read V against it;
+    # 1 %: the metric's 0.05 s running mean rounds the piecewise-linear curve's kinks)
+    t = np.linspace(0.0, 3.0, 3001)
+    vc = np.interp(t, np.concatenate([[0.0], tv, [3.0]]), np.concatenate([[0.0], v, [v[-1]]]))
+    yc = 0.5 + np.concatenate([[0.0], np.cumsum(0.5 * (vc[1:] + vc[:-1]) * np.diff(t))])
+    s = np.stack([t, yc, vc, np.full_like(t, np.nan), vc], axis=1)
+    res = CaseResult("hysing1-2d")
+    _bubble_metrics(res, 1, SimpleNamespace(numerics=SimpleNamespace(l0=0.025)), s)
+    assert abs(res.metrics["V_early_rel"]) < 0.01 and abs(res.metrics["V_late_rel"]) < 0.01
+    # and one 20 % too fast from t = 1 s on reads +20 % late and nothing early
+    s[t >= 0.95, 2] *= 1.2
+    _bubble_metrics(res, 1, SimpleNamespace(numerics=SimpleNamespace(l0=0.025)), s)
+    assert abs(res.metrics["V_early_rel"]) < 0.01
+    assert abs(res.metrics["V_late_rel"] - 0.2) < 0.01

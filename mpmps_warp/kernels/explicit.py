@@ -19,6 +19,11 @@ div u = 0), from the MPS gradients of u and mu over the gradient radius:
 
 with (G_u)_ab = d/n0 sum_j (u_j - u_i)_a (r_ij)_b w / r^2 = du_a/dx_b and mu_j = mu_i at a wall.
 It is zero where mu is uniform, so it acts only across a viscosity jump.
+``slip`` (``Tank(free_slip=...)``): a tank wall particle beyond a free-slip face (and beyond no
+no-slip face) enters the viscous sum with the fluid particle's own tangential velocity and its
+normal velocity reversed, u_j - u_i = -2 (u_i . n) n summed over the free-slip faces it lies
+beyond (method.md M40): no tangential stress, the wall's normal part as before. Other solid
+neighbours (no-slip faces, corners with a no-slip face, solids inside the tank) stay no-slip.
 Without viscosity (``Physics(viscosity=False)``) the stage is the gravity-only kernel, with no
 neighbour search. dt is read from the device array ``step[0]`` that the time-step controller
 fills (time_step.py), so the step can be replayed as a CUDA graph with a new dt.
@@ -43,13 +48,18 @@ def explicit_params_struct(scalar):
         gravity: vec  # m/s^2
         re_grad: scalar  # m, gradient radius (the full stress's gradients)
         grad_coef: scalar  # d / n0
+        tank_lower: vec  # m, the tank's inner faces (slip kernels only; 2D: z unbounded)
+        tank_upper: vec
+        slip_lower: vec  # 1 where the face at tank_lower[a] is free-slip, else 0
+        slip_upper: vec
 
     return ExplicitParams
 
 
 @functools.lru_cache(maxsize=None)
 def make_viscosity_gravity_kernel(kernel_name: str, scalar, order: str = "cells",
-                                  multiphase: bool = False, full_stress: bool = False):
+                                  multiphase: bool = False, full_stress: bool = False,
+                                  slip: bool = False):
     """u* = u + dt (nu lap u + g), x* = x + dt u* for the first ``count`` particles."""
     vec = vec_type(scalar)
     mat = wp.types.matrix((3, 3), scalar)
@@ -61,11 +71,37 @@ def make_viscosity_gravity_kernel(kernel_name: str, scalar, order: str = "cells"
     zero = scalar(0.0)
 
     @wp.func
+    def solid_velocity_difference(xj: vec, vj: vec, vi: vec, prm: Params) -> vec:
+        """u_j - u_i of a solid neighbour j: -2 (u_i . n) n over the free-slip faces that x_j
+        lies beyond, when it lies beyond no no-slip face and beyond at least one face; else the
+        no-slip u_j - u_i (module doc)."""
+        normal = vec()
+        beyond = int(0)
+        no_slip = int(0)
+        for a in range(3):
+            if xj[a] < prm.tank_lower[a]:
+                beyond = 1
+                if prm.slip_lower[a] > zero:
+                    normal[a] = scalar(1.0)
+                else:
+                    no_slip = 1
+            if xj[a] > prm.tank_upper[a]:
+                beyond = 1
+                if prm.slip_upper[a] > zero:
+                    normal[a] = scalar(1.0)
+                else:
+                    no_slip = 1
+        if beyond == 0 or no_slip == 1:
+            return vj - vi
+        return scalar(-2.0) * wp.cw_mul(vi, normal)
+
+    @wp.func
     def harmonic_viscous_sum(grid: wp.uint64, x: wp.array(dtype=vec), v: wp.array(dtype=vec),
                              phase: wp.array(dtype=wp.int32), nu: wp.array(dtype=scalar),
-                             rho: wp.array(dtype=scalar), count: int, re: scalar, i: int) -> vec:
+                             rho: wp.array(dtype=scalar), count: int, prm: Params, i: int) -> vec:
         xi = x[i]
         vi = v[i]
+        re = prm.re
         mu_i = rho[phase[i]] * nu[phase[i]]
         s = vec()
         query = wp.hash_grid_query(grid, grid_point(xi), wp.float32(re))
@@ -73,12 +109,32 @@ def make_viscosity_gravity_kernel(kernel_name: str, scalar, order: str = "cells"
         while wp.hash_grid_query_next(query, j):
             if j != i:
                 mu = mu_i
+                dv = v[j] - vi
                 if j < count:
                     mu_j = rho[phase[j]] * nu[phase[j]]
                     mu = zero
                     if mu_i + mu_j > zero:
                         mu = scalar(2.0) * mu_i * mu_j / (mu_i + mu_j)
-                s += (v[j] - vi) * (mu * ops.weight(wp.length(x[j] - xi), re))
+                elif wp.static(slip):
+                    dv = solid_velocity_difference(x[j], v[j], vi, prm)
+                s += dv * (mu * ops.weight(wp.length(x[j] - xi), re))
+        return s
+
+    @wp.func
+    def slip_viscous_sum(grid: wp.uint64, x: wp.array(dtype=vec), v: wp.array(dtype=vec),
+                         count: int, prm: Params, i: int) -> vec:
+        """One fluid's sum_j (u_j - u_i) w with the free-slip faces' solid neighbours."""
+        xi = x[i]
+        vi = v[i]
+        s = vec()
+        query = wp.hash_grid_query(grid, grid_point(xi), wp.float32(prm.re))
+        j = int(0)
+        while wp.hash_grid_query_next(query, j):
+            if j != i:
+                dv = v[j] - vi
+                if j >= count:
+                    dv = solid_velocity_difference(x[j], v[j], vi, prm)
+                s += dv * ops.weight(wp.length(x[j] - xi), prm.re)
         return s
 
     @wp.func
@@ -112,8 +168,11 @@ def make_viscosity_gravity_kernel(kernel_name: str, scalar, order: str = "cells"
             return
         if wp.static(multiphase):
             lap = harmonic_viscous_sum(grid, x, v, phase, phase_viscosity, phase_density, count,
-                                       prm.re, i)
+                                       prm, i)
             nu = scalar(1.0) / phase_density[phase[i]]
+        elif wp.static(slip):
+            lap = slip_viscous_sum(grid, x, v, count, prm, i)
+            nu = phase_viscosity[phase[i]]
         else:
             lap = ops.vector_laplacian_sum(grid, x, v, prm.re, i)
             nu = phase_viscosity[phase[i]]

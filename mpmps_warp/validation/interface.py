@@ -38,6 +38,8 @@ from .cases import CaseResult, _Sampler, _summary, dambreak, load, run_case
 from .references import data_file
 
 REFERENCE = "hysing_2009_rising_bubble_reference.csv"
+SERIES = {1: "hysing_2009_case1_series_digitized.csv"}  # the reference curves, digitized
+EARLY, LATE = 0.8, 1.0  # s: V against the curve before EARLY and from LATE on (metrics)
 RADIUS, BOX = 0.25, 1.0  # m, the static droplet of scenarios/droplet.py
 
 
@@ -47,6 +49,19 @@ def hysing_reference(case: int) -> dict:
              if ln.strip() and not ln.startswith("#")]
     return {r["quantity"]: float(r["value"]) for r in csv.DictReader(lines)
             if r["case"] == str(case)}
+
+
+def hysing_series(case: int) -> dict:
+    """{"y_c": (t, value), "V": (t, value)} of the digitized reference curves of test case
+    ``case`` (arrays), {} where none are at hand (case 2)."""
+    if case not in SERIES:
+        return {}
+    lines = [ln for ln in data_file(SERIES[case]).read_text().splitlines()
+             if ln.strip() and not ln.startswith("#")]
+    rows = list(csv.DictReader(lines))
+    return {q: (np.array([float(r["t"]) for r in rows if r["quantity"] == q]),
+                np.array([float(r["value"]) for r in rows if r["quantity"] == q]))
+            for q in ("y_c", "V")}
 
 
 def cohesive_pressure(scene) -> float:
@@ -197,6 +212,15 @@ def _bubble_metrics(res: CaseResult, case: int, scene, s: np.ndarray) -> None:
         if key in m and refkey in ref:
             m[f"{key}_ref"] = ref[refkey]
             m[f"{key}_rel"] = m[key] / ref[refkey] - 1.0
+    curves = hysing_series(case)
+    if curves:  # the mean relative V against the reference curve, early and late
+        tr, vr = curves["V"]
+        inside = (tr >= t[0]) & (tr <= t[-1])
+        rel = np.interp(tr[inside], t, np.nan_to_num(v_smooth, nan=0.0)) / vr[inside] - 1.0
+        tin = tr[inside]
+        for key, sel in (("V_early_rel", tin < EARLY), ("V_late_rel", tin >= LATE)):
+            if sel.any():
+                m[key] = float(rel[sel].mean())
     res.metrics = m
     res.series = {"t": t, "y_c": yc, "V": vc, "V_smooth": v_smooth, "circularity": circ}
     res.table = [{"ref": f"Hysing {q}", "x": 0.0, "data": m[f"{q}_ref"], "sim": m[q],
@@ -244,6 +268,7 @@ def plot(res: CaseResult, path: Path) -> None:
             rk = rk if rk in ref else rk + "1"
             tk = {"y_c_t3": 3.0}.get(rk, ref.get("t_" + rk))
             ax.plot([tk], [ref[rk]], "o", mfc="none", color="k", label="Hysing et al. 2009 (TP2D)")
+            _reference_curve(ax, int(res.case[6]), {"y_c": "y_c", "V_smooth": "V"}.get(key))
             ax.set(xlabel="t [s]", ylabel=lab)
             ax.legend(fontsize=8)
     else:
@@ -262,6 +287,14 @@ def plot(res: CaseResult, path: Path) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=100)
     plt.close(fig)
+
+
+def _reference_curve(ax, case: int, quantity: str | None) -> None:
+    """The digitized reference curve of ``quantity`` ('y_c' or 'V'), where there is one."""
+    curves = hysing_series(case)
+    if quantity in curves:
+        ax.plot(*curves[quantity], "s", ms=4, mfc="none", color="0.4",
+                label="Hysing et al. 2009, curve (digitized)")
 
 
 def _cause(rec: dict) -> str:
@@ -385,10 +418,12 @@ def _report_plots(recs: list[dict], img: Path) -> None:
             axes[1].plot(s["t"], s["V_smooth"], label=lab)
             axes[2].plot(np.asarray(s["t"])[np.isfinite(c)], c[np.isfinite(c)], label=lab)
         v = "V_max" if "V_max" in ref else "V_max1"
-        for ax, (t, y, lab) in zip(axes, ((3.0, ref["y_c_t3"], "$y_c$ [m]"),
-                                          (ref["t_" + v], ref[v], "rise velocity [m/s]"),
-                                          (ref["t_c_min"], ref["c_min"], "circularity"))):
+        for ax, (t, y, lab), q in zip(axes, ((3.0, ref["y_c_t3"], "$y_c$ [m]"),
+                                             (ref["t_" + v], ref[v], "rise velocity [m/s]"),
+                                             (ref["t_c_min"], ref["c_min"], "circularity")),
+                                      ("y_c", "V", None)):
             ax.plot([t], [y], "o", mfc="none", color="k", ms=8, label="Hysing et al. 2009 (TP2D)")
+            _reference_curve(ax, int(case[6]), q)
             ax.set(xlabel="t [s]", ylabel=lab)
             ax.legend(fontsize=7)
         fig.suptitle(f"{case}: MPS at {len(runs)} resolutions against the benchmark's reference "
