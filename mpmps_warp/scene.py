@@ -28,7 +28,7 @@ INTERFACE_PRESSURES = ("pair_density", "hu_adams")
 SOURCE_TERMS = ("density", "mixed", "hs", "ecs")
 PRECONDITIONERS = ("jacobi", "multigrid", "multigrid_additive")
 WALL_BOUNDARIES = ("wall_layer", "wet_layer", "wet_wall", "mirror")
-FREE_SURFACE_TESTS = ("number_density", "asymmetry", "neighbour_count")
+FREE_SURFACE_TESTS = ("number_density", "asymmetry", "neighbour_count", "none")
 SHIFTING = ("none", "lind2012")
 GRADIENTS = ("pmin", "cmps", "plain")
 LAPLACIANS = ("standard", "hl")
@@ -173,7 +173,9 @@ class Numerics:
     free_surface: str = setting("number_density", "-", "free-surface test: number_density (paper "
                                 "Eq. 19) | asymmetry (also a one-sided neighbourhood, Khayyer et "
                                 "al. 2009) | neighbour_count (also fewer than beta_N N0 "
-                                "neighbours, Tanaka & Masunaga 2010, Lee et al. 2011)")
+                                "neighbours, Tanaka & Masunaga 2010, Lee et al. 2011) | none "
+                                "(no free surface: a closed tank the fluids fill; only its "
+                                "pressure pin is Dirichlet)")
     surface_asymmetry: float = setting(0.2, "1", "delta of the asymmetry test: flagged where "
                                        "l0 |sum r_ij w / r^2| / n* > delta")
     surface_neighbours: float = setting(0.85, "1", "beta_N of free_surface = neighbour_count: "

@@ -164,6 +164,13 @@ def _check_numerics(s: Scene) -> None:
     _check_choice(n.ppe_solver, "numerics.ppe_solver", PPE_SOLVERS)
     _check_choice(n.wall_boundary, "numerics.wall_boundary", WALL_BOUNDARIES)
     _check_choice(n.free_surface, "numerics.free_surface", FREE_SURFACE_TESTS)
+    if n.free_surface == "none" and t.open_top:
+        _fail("numerics.free_surface", "'none' leaves the free surface of an open tank without "
+              "its p = 0", "use it only in a closed tank the fluids fill "
+              "(Tank(open_top=False), e.g. water under air); keep 'number_density' here")
+    if n.free_surface == "none" and n.surface_hysteresis > 0:
+        _fail("numerics.surface_hysteresis", "there is no free-surface test to delay with "
+              "free_surface = 'none'", "leave surface_hysteresis at 0")
     _check_choice(n.shifting, "numerics.shifting", SHIFTING)
     _check_choice(n.pressure_gradient, "numerics.pressure_gradient", GRADIENTS)
     _check_choice(n.laplacian, "numerics.laplacian", LAPLACIANS)

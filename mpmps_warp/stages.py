@@ -47,6 +47,7 @@ from typing import Callable
 import numpy as np
 import warp as wp
 
+from .errors import ScenarioError
 from .geometry import moving_bodies
 from .motion import bed_level, containment_lower, still_water_level
 from .scene import pressure_boundary, slip_face
@@ -276,9 +277,27 @@ def number_density(ctx: StepContext) -> list:
                                    asymmetry=num.free_surface == "asymmetry")
     x = ctx.x_star
     re, threshold = s(m.re_number_density), s(m.beta * m.n0)
+    if num.free_surface == "none":  # no particle is a free surface but the pin (n* >= 0 > -1)
+        _require_filled_tank(ctx)
+        threshold = s(-1.0)
     l0_delta = m.vec(m.l0, num.surface_asymmetry, 0.0)
     return _flag_stages(ctx, k, [ctx.grid.id, m.n_pressure, x, re, threshold, m.n_fluid,
                                  l0_delta, m.pressure_pin], ("x*", "grid"))
+
+
+def _require_filled_tank(ctx: StepContext) -> None:
+    """``free_surface = "none"`` describes a closed tank the fluids fill: refuse one with room
+    left (a void would be an unflagged hole the PPE tries to close)."""
+    m, t, l0 = ctx.model, ctx.scene.tank, ctx.scene.numerics.l0
+    sites = int(np.prod([round((u - lo) / l0) for lo, u in zip(t.lower, t.upper)]))
+    pos = ctx.state.positions.numpy()[m.n_fluid:, : ctx.scene.dim]
+    inside = np.all((pos > np.asarray(t.lower)) & (pos < np.asarray(t.upper)), axis=1)
+    filled = (m.n_fluid + int(inside.sum())) / sites
+    if filled < 0.99:
+        raise ScenarioError(
+            f"free_surface = 'none' needs a closed tank the fluids fill; these fill "
+            f"{100 * filled:.1f} % of its lattice sites", field="numerics.free_surface",
+            fix="fill the tank (e.g. a gas block over the liquid) or keep 'number_density'")
 
 
 def _flag_stages(ctx: StepContext, k, inputs: list, reads: tuple,

@@ -31,7 +31,12 @@ def scene(dim: int = 2) -> Scene:
         # 3D: the walls' collision distance 0.9 l0 takes the containment corrections of the
         # interface at the side walls from 1,526 to 16 in 1 s, floor and currents unchanged
         # (docs/validation.md, "Still water under air"); 2D has none with 0.5 l0
-        numerics=Numerics(l0=0.01, wall_collision_distance=0.9 if dim == 3 else None),
+        # the fluids fill the closed tank: no particle is a free surface but the pressure pin
+        # (the density test flagged 15-80 air particles that sag from the lid, and later water
+        # particles, as Dirichlet holes: floor std 7 % -> under 1 % in 2D, 1.7 % -> 0.2 % in 3D;
+        # docs/validation.md, "Still water under air")
+        numerics=Numerics(l0=0.01, wall_collision_distance=0.9 if dim == 3 else None,
+                          free_surface="none"),
         probes=[PressureSensor("floor", middle + (0.0,))],
         description="Still water under air in a closed tank",
         reference="two-layer hydrostatic pressure rho_w g h_w + rho_a g h_a",

@@ -188,3 +188,33 @@ def test_a_runaway_of_gas_particles_alone_gets_its_own_hint():
     assert hint is not None and "all gas (air)" in hint and "numerics.max_speed" in hint
     assert gas_kick_hint(m, gas + [liquid], sc.phases, sc.numerics) is None
     assert gas_kick_hint(m, gas, None, sc.numerics) is None
+
+
+def test_a_filled_closed_tank_without_a_surface_test_flags_only_its_pin():
+    # Given still water under air (l0 = 0.02 m) for 0.6 s, then the default number-density test
+    # flags air particles that sag from the lid (n* < beta n0: Dirichlet p = 0 inside a tank the
+    # fluids fill), and free_surface = "none" flags the pressure pin alone at every step
+    counts = {}
+    for test in ("number_density", "none"):
+        sim = Simulation(scenario("still_water_air", dim=2,
+                                  overrides=("numerics.l0=0.02", f"numerics.free_surface={test!r}")),
+                         "cpu")
+        seen = []
+        while sim.state.time < 0.6:
+            sim.step()
+            seen.append(int(sim.state.free_surface.numpy()[: sim.model.n_fluid].sum()))
+        counts[test] = seen
+    assert max(counts["number_density"]) > 5
+    assert set(counts["none"]) == {1}
+
+
+@pytest.mark.parametrize("closed, blocks, text", [
+    (False, [FluidBlock("water", (0.0, 0.0), (0.2, 0.1))], r"open tank"),
+    (True, [FluidBlock("water", (0.0, 0.0), (0.2, 0.1))], r"fill 50\.0 % of its lattice sites"),
+])
+def test_no_surface_test_is_refused_where_the_fluids_leave_room(closed, blocks, text):
+    with pytest.raises(ScenarioError, match=text):
+        Simulation(box(blocks, closed=closed, free_surface="none"), "cpu")
+    # and the filled tank is taken
+    Simulation(box([FluidBlock("water", (0.0, 0.0), (0.2, 0.1)),
+                    FluidBlock("air", (0.0, 0.1), (0.2, 0.2))], free_surface="none"), "cpu")

@@ -23,10 +23,14 @@ L0 = 0.02  # m; the scenario's 0.2 m of water under 0.2 m of air, closed 0.3 m t
 
 
 def still_water_air(dim: int, *overrides):
-    # the wall collision distance of the 3D scenario off: these tests are about the walls' densities
+    # the wall collision distance of the 3D scenario off, and the density test that it replaced
+    # with free_surface = "none" (under which the pressure pin alone is Dirichlet and is pressed
+    # 0.006 l0 into the lid in most steps, docs/validation.md): these tests are about the walls'
+    # densities
     return scenario("still_water_air", dim=dim,
                     overrides=(f"numerics.l0={L0}", "numerics.containment_limit=1.0",
-                               "numerics.wall_collision_distance=None", *overrides))
+                               "numerics.wall_collision_distance=None",
+                               "numerics.free_surface='number_density'", *overrides))
 
 
 def test_the_wall_beside_the_interface_carries_the_liquids_pressure():
