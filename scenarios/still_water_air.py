@@ -32,8 +32,9 @@ def scene(dim: int = 2) -> Scene:
         # interface at the side walls from 1,526 to 16 in 1 s, floor and currents unchanged
         # (docs/validation.md, "Still water under air"); 2D has none with 0.5 l0
         # the fluids fill the closed tank: no particle is a free surface but the pressure pin
-        # (the density test flagged 15-80 air particles that sag from the lid, and later water
-        # particles, as Dirichlet holes: floor std 7 % -> under 1 % in 2D, 1.7 % -> 0.2 % in 3D;
+        # (the density test flagged 30-50 (2D) and 60-100 (3D) particles per step as Dirichlet
+        # holes, air sagging from the lid and later water: floor std 7 % -> 0.85 % in 2D, 1.7 % ->
+        # 0.2 % in 3D at l0 = 0.02 m;
         # docs/validation.md, "Still water under air")
         numerics=Numerics(l0=0.01, wall_collision_distance=0.9 if dim == 3 else None,
                           free_surface="none"),
