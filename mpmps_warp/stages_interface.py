@@ -83,7 +83,7 @@ def surface_tension(ctx):
     density_colour = num.csf_colour == "density" and not free and m.variable_density
     variants = (pressure_boundary(num.wall_boundary), num.pressure_gradient, m.variable_density,
                 density_colour,
-                num.interface_pressure)
+                num.interface_pressure, bool(num.gradient_correction))
     kernels = make_csf_kernels(m.kernel, s, free, *variants)
     kg, ks, kk, kks, kc, kf = kernels
     nf, vec = m.n_fluid, m.vec
@@ -115,7 +115,8 @@ def surface_tension(ctx):
                                     vec()], [low])
         _launch(kf, m.n_total, ctx, [grid, x, v_in, c, c_min, cbar, cbar_min, kappa, rho, a.phase,
                                      a.phase_density, nf, re_g, s(m.gradient_coefficient),
-                                     s(sigma), step], [x_out, v_out])
+                                     s(sigma), step, ctx.state.free_surface, m.dim],
+                [x_out, v_out])
 
     return Stage("surface tension", launch, ("x*", "u*", "grid", "rho~", "free_surface", "dt"),
                  ("colour gradient", "curvature", "x*", "u*"), kernels + extra)

@@ -61,8 +61,14 @@ def scene(case: int = 1, l0: float = 0.025, dim: int = 2, dt_max: float | None =
         # 1/40 / 1/60 against +19.9 / +25 % with the pair density, y_c(3) and c_min within a
         # point of it (docs/validation.md, "Hu & Adams with a balanced force"); case 2 keeps the
         # pair density, with which it lasts longer (t = 0.31 against 0.15 s at l0 = 1/40)
+        # Case 1 also takes the gradient correction (the pressure and, balanced, the csf force
+        # through C_i^-1): with the benchmark's side walls its late rise velocity goes from
+        # +24.5 % to -1.0 % of the reference curve and y_c(3) from +10.1 to +0.2 % at l0 = 1/60
+        # (docs/validation.md, "The gradient correction"); case 2 is unstable either way
+        # (t = 0.25 s with it, 0.28 s without, l0 = 1/40)
         numerics=Numerics(l0=l0, dt_max=dt_max,
-                          interface_pressure="hu_adams" if case == 1 else "pair_density"),
+                          interface_pressure="hu_adams" if case == 1 else "pair_density",
+                          gradient_correction=case == 1),
         physics=Physics(gravity=(0.0,) * (dim - 1) + (-g,), surface_tension=sigma),
         probes=[PhaseCentroid("y_c", "bubble"), RiseVelocity("v_c", "bubble"),
                 MaxSpeed("max_fluid_speed")] + ([Circularity("circularity", "bubble")]

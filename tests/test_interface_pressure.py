@@ -85,3 +85,6 @@ def test_the_rising_bubble_takes_hu_adams_for_case_1_only():
 
     assert scenario("rising_bubble", case=1).numerics.interface_pressure == "hu_adams"
     assert scenario("rising_bubble", case=2).numerics.interface_pressure == "pair_density"
+    # and case 1 the gradient correction (docs/validation.md: y_c(3) +0.2 % at l0 = 1/60)
+    assert scenario("rising_bubble", case=1).numerics.gradient_correction is True
+    assert scenario("rising_bubble", case=2).numerics.gradient_correction is False

@@ -188,3 +188,19 @@ def test_hysings_reference_curve_agrees_with_its_table_and_scores_itself_zero():
     _bubble_metrics(res, 1, SimpleNamespace(numerics=SimpleNamespace(l0=0.025)), s)
     assert abs(res.metrics["V_early_rel"]) < 0.01
     assert abs(res.metrics["V_late_rel"] - 0.2) < 0.01
+
+
+def test_the_csf_force_takes_the_corrected_gradient_with_the_pressure():
+    # Given the static droplet of R = 10 l0 with Hu & Adams' interface pressure and the gradient
+    # correction (the pressure through C_i^-1), run to t = 2 s (502 steps, ~15 s), then the csf
+    # force goes through the same corrected gradient and the balance holds: the Laplace jump
+    # within 5 % (measured -2.8 %; -8.0 % while the force kept d/n0) and the currents below
+    # 1.5 mm/s (0.87; 1.8 before)
+    from mpmps_warp.validation.interface import droplet as laplace
+
+    res = laplace(dim=2, model="csf", overrides=(
+        "numerics.l0=0.025", "numerics.interface_pressure='hu_adams'",
+        "numerics.gradient_correction=True"))
+    assert res.status == "ok"
+    assert abs(res.metrics["dp_rel"]) < 0.05, res.metrics["dp_rel"]
+    assert res.metrics["u_spurious"] < 1.5e-3, res.metrics["u_spurious"]

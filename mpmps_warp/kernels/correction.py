@@ -192,17 +192,7 @@ def make_correction_kernel(kernel_name: str, scalar, order: str = "cells",
     zero = scalar(0.0)
     mat3 = wp.types.matrix((3, 3), scalar)
 
-    @wp.func
-    def moment_matrix(grid: wp.uint64, x: wp.array(dtype=vec), re: scalar, dim: int,
-                      i: int) -> mat3:
-        c = mat3()
-        query = wp.hash_grid_query(grid, grid_point(x[i]), wp.float32(re))
-        j = int(0)
-        while wp.hash_grid_query_next(query, j):
-            c += wp.outer(ops.pair_gradient(x, i, j, re), x[j] - x[i])
-        if dim == 2:
-            c[2, 2] = scalar(1.0)
-        return c
+    moment_matrix = make_moment_matrix(kernel_name, scalar)
 
     @wp.kernel(module="unique")
     def pressure_correction(grid: wp.uint64, count: int, x: wp.array(dtype=vec),
@@ -240,6 +230,31 @@ def make_correction_kernel(kernel_name: str, scalar, order: str = "cells",
         x_out[i] = x[i] + dt * du
 
     return pressure_correction
+
+
+@functools.lru_cache(maxsize=None)
+def make_moment_matrix(kernel_name: str, scalar):
+    """C_i^-1 of the corrective matrix: sum_j r_ij w / |r_ij|^2 (x) r_ij over i's neighbours
+    within ``re`` (the pressure correction's and, with the same gradient, the csf force's;
+    kernels/surface_tension.py); 1 in the unused z entry in 2D."""
+    vec = vec_type(scalar)
+    ops = make_operators(kernel_name, scalar)
+    grid_point = grid_point_func(scalar)
+    mat3 = wp.types.matrix((3, 3), scalar)
+
+    @wp.func
+    def moment_matrix(grid: wp.uint64, x: wp.array(dtype=vec), re: scalar, dim: int,
+                      i: int) -> mat3:
+        c = mat3()
+        query = wp.hash_grid_query(grid, grid_point(x[i]), wp.float32(re))
+        j = int(0)
+        while wp.hash_grid_query_next(query, j):
+            c += wp.outer(ops.pair_gradient(x, i, j, re), x[j] - x[i])
+        if dim == 2:
+            c[2, 2] = scalar(1.0)
+        return c
+
+    return moment_matrix
 
 
 @functools.lru_cache(maxsize=None)

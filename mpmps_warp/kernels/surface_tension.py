@@ -78,7 +78,7 @@ import numpy as np
 import warp as wp
 
 from .common import vec_type
-from .correction import pressure_funcs
+from .correction import make_moment_matrix, pressure_funcs
 from .multiphase import GAS, LIQUID, SOLID
 from .operators import make_operators
 
@@ -111,16 +111,21 @@ def wall_factor(contact_angle_deg: float) -> float:
 @functools.lru_cache(maxsize=None)
 def make_csf_kernels(kernel_name: str, scalar, free_surface: bool, boundary: str = "wall_layer",
                      gradient: str = "pmin", variable_density: bool = False,
-                     density_colour: bool = False, interface: str = "pair_density"):
+                     density_colour: bool = False, interface: str = "pair_density",
+                     corrective_matrix: bool = False):
     """The csf model's kernels (``free_surface``: no gas), in launch order: colour gradient,
     its smoothing, curvature, curvature smoothing, colour field, force. ``boundary``,
     ``gradient``, ``variable_density`` and ``interface`` are the pressure gradient's variants
     (kernels/correction.py), which the force repeats on the colour field (a balanced force:
     the pressure and the surface force through one discrete gradient); ``density_colour``:
-    the force's colour from the (smoothed) densities (``numerics.csf_colour = "density"``)."""
+    the force's colour from the (smoothed) densities (``numerics.csf_colour = "density"``);
+    ``corrective_matrix`` (``numerics.gradient_correction``): the force's gradient takes the
+    pressure correction's C_i^-1 where the correction does (unflagged particles with a
+    well-conditioned C_i), so that the balance holds with the corrected gradient too."""
     return (_make_curvature_kernels(kernel_name, scalar, free_surface)
             + _make_force_kernels(kernel_name, scalar, free_surface, boundary, gradient,
-                                  variable_density, density_colour, interface))
+                                  variable_density, density_colour, interface,
+                                  corrective_matrix))
 
 
 @functools.lru_cache(maxsize=None)
@@ -245,13 +250,14 @@ def _make_curvature_kernels(kernel_name: str, scalar, free_surface: bool):
 @functools.lru_cache(maxsize=None)
 def _make_force_kernels(kernel_name: str, scalar, free_surface: bool, boundary: str,
                         gradient: str, variable_density: bool, density_colour: bool = False,
-                        interface: str = "pair_density"):
+                        interface: str = "pair_density", corrective_matrix: bool = False):
     """The colour field C (and 1 - C) and the balanced force through the pressure gradient."""
     vec = vec_type(scalar)
     zero, one = scalar(0.0), scalar(1.0)
     colour = _csf_funcs(scalar)[0]
     _, gradient_sum = pressure_funcs(kernel_name, scalar, boundary, gradient, variable_density,
                                      interface)
+    moment_matrix = make_moment_matrix(kernel_name, scalar)
 
     @wp.kernel(module="unique")
     def colour_field(phase: wp.array(dtype=wp.int32), kind: wp.array(dtype=wp.int32),
@@ -278,8 +284,8 @@ def _make_force_kernels(kernel_name: str, scalar, free_surface: bool, boundary: 
                   kappa: wp.array(dtype=scalar), rho: wp.array(dtype=scalar),
                   phase: wp.array(dtype=wp.int32), phase_density: wp.array(dtype=scalar),
                   n_fluid: int, re: scalar, coef: scalar, sigma: scalar,
-                  step: wp.array(dtype=wp.float64), x_out: wp.array(dtype=vec),
-                  v_out: wp.array(dtype=vec)):
+                  step: wp.array(dtype=wp.float64), surface: wp.array(dtype=wp.int32),
+                  dim: int, x_out: wp.array(dtype=vec), v_out: wp.array(dtype=vec)):
         """u*_i += dt (coef / rho) <grad (sigma kappa~_i C)>_i, the pressure gradient's operator
         on the Laplace pressure sigma kappa~_i C of i's neighbourhood; for kappa~_i < 0 as
         sigma |kappa~_i| (1 - C), which differs by a constant, so that a minimum-based
@@ -301,6 +307,14 @@ def _make_force_kernels(kernel_name: str, scalar, free_surface: bool, boundary: 
             if wp.static(variable_density):
                 r = one  # the pair densities are in the sum
             a = grad * (sigma * wp.abs(k) * coef / r)
+            if wp.static(corrective_matrix):  # as kernels/correction.py pressure_correction
+                cm = moment_matrix(grid, x, re, dim, i)
+                scale = one / coef
+                ref = scale * scale
+                if dim == 3:
+                    ref = ref * scale
+                if surface[i] == 0 and wp.abs(wp.determinant(cm)) > scalar(0.25) * ref:
+                    a = (wp.inverse(cm) * grad) * (sigma * wp.abs(k) / r)
         dt = scalar(step[0])
         v_out[i] = v[i] + a * dt
         x_out[i] = x[i] + a * (dt * dt)
