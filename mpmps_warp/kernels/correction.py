@@ -183,16 +183,11 @@ def make_correction_kernel(kernel_name: str, scalar, order: str = "cells",
     if gradient not in GRADIENTS:
         raise ValueError(f"unknown pressure gradient {gradient!r}; use one of {GRADIENTS}")
     vec = vec_type(scalar)
-    ops = make_operators(kernel_name, scalar)
-    grid_point = grid_point_func(scalar)
     particle = particle_of(order)
     _, gradient_sum = pressure_funcs(kernel_name, scalar, boundary, gradient, variable_density,
                                      interface)
     variable = variable_density
-    zero = scalar(0.0)
-    mat3 = wp.types.matrix((3, 3), scalar)
-
-    moment_matrix = make_moment_matrix(kernel_name, scalar)
+    corrected = make_corrected_gradient(kernel_name, scalar)
 
     @wp.kernel(module="unique")
     def pressure_correction(grid: wp.uint64, count: int, x: wp.array(dtype=vec),
@@ -218,14 +213,7 @@ def make_correction_kernel(kernel_name: str, scalar, order: str = "cells",
             rho = scalar(1.0)  # the pair densities are in the sum
         du = grad * (-dt * grad_coef / rho)
         if wp.static(corrective_matrix):
-            c = moment_matrix(grid, x, re, dim, i)
-            # |det C| against the ideal lattice's (n0 / d)^d: keep d/n0 where C is near singular
-            scale = scalar(1.0) / grad_coef
-            ref = scale * scale
-            if dim == 3:
-                ref = ref * scale
-            if free_surface[i] == 0 and wp.abs(wp.determinant(c)) > scalar(0.25) * ref:
-                du = (wp.inverse(c) * grad) * (-dt / rho)
+            du = corrected(grid, x, re, dim, i, grad, grad_coef, free_surface[i], -dt / rho, du)
         v_out[i] = v[i] + du
         x_out[i] = x[i] + dt * du
 
@@ -233,10 +221,14 @@ def make_correction_kernel(kernel_name: str, scalar, order: str = "cells",
 
 
 @functools.lru_cache(maxsize=None)
-def make_moment_matrix(kernel_name: str, scalar):
-    """C_i^-1 of the corrective matrix: sum_j r_ij w / |r_ij|^2 (x) r_ij over i's neighbours
-    within ``re`` (the pressure correction's and, with the same gradient, the csf force's;
-    kernels/surface_tension.py); 1 in the unused z entry in 2D."""
+def make_corrected_gradient(kernel_name: str, scalar):
+    """``corrected(grid, x, re, dim, i, grad, grad_coef, flagged, factor, plain)``: the gradient
+    sum ``grad`` of particle i through the corrective matrix, (C_i^-1 grad) factor, where i is
+    not flagged free surface and C_i is well conditioned (|det C_i| above a quarter of the ideal
+    lattice's (n0 / d)^d = grad_coef^-d); else ``plain`` (the caller's d/n0 result). The pressure
+    correction and, with the same gradient, the csf force (kernels/surface_tension.py) take it.
+    C_i^-1 is the inverse of sum_j r_ij w / |r_ij|^2 (x) r_ij over i's neighbours within ``re``
+    (1 in the unused z entry in 2D)."""
     vec = vec_type(scalar)
     ops = make_operators(kernel_name, scalar)
     grid_point = grid_point_func(scalar)
@@ -254,7 +246,23 @@ def make_moment_matrix(kernel_name: str, scalar):
             c[2, 2] = scalar(1.0)
         return c
 
-    return moment_matrix
+    @wp.func
+    def corrected(grid: wp.uint64, x: wp.array(dtype=vec), re: scalar, dim: int, i: int,
+                  grad: vec, grad_coef: scalar, flagged: wp.int32, factor: scalar,
+                  plain: vec) -> vec:
+        out = plain
+        if flagged == 0:
+            c = moment_matrix(grid, x, re, dim, i)
+            # |det C| against the ideal lattice's (n0 / d)^d: keep d/n0 where C is near singular
+            scale = scalar(1.0) / grad_coef
+            ref = scale * scale
+            if dim == 3:
+                ref = ref * scale
+            if wp.abs(wp.determinant(c)) > scalar(0.25) * ref:
+                out = (wp.inverse(c) * grad) * factor
+        return out
+
+    return corrected
 
 
 @functools.lru_cache(maxsize=None)

@@ -78,7 +78,7 @@ import numpy as np
 import warp as wp
 
 from .common import vec_type
-from .correction import make_moment_matrix, pressure_funcs
+from .correction import make_corrected_gradient, pressure_funcs
 from .multiphase import GAS, LIQUID, SOLID
 from .operators import make_operators
 
@@ -257,7 +257,7 @@ def _make_force_kernels(kernel_name: str, scalar, free_surface: bool, boundary: 
     colour = _csf_funcs(scalar)[0]
     _, gradient_sum = pressure_funcs(kernel_name, scalar, boundary, gradient, variable_density,
                                      interface)
-    moment_matrix = make_moment_matrix(kernel_name, scalar)
+    corrected = make_corrected_gradient(kernel_name, scalar)
 
     @wp.kernel(module="unique")
     def colour_field(phase: wp.array(dtype=wp.int32), kind: wp.array(dtype=wp.int32),
@@ -308,13 +308,8 @@ def _make_force_kernels(kernel_name: str, scalar, free_surface: bool, boundary: 
                 r = one  # the pair densities are in the sum
             a = grad * (sigma * wp.abs(k) * coef / r)
             if wp.static(corrective_matrix):  # as kernels/correction.py pressure_correction
-                cm = moment_matrix(grid, x, re, dim, i)
-                scale = one / coef
-                ref = scale * scale
-                if dim == 3:
-                    ref = ref * scale
-                if surface[i] == 0 and wp.abs(wp.determinant(cm)) > scalar(0.25) * ref:
-                    a = (wp.inverse(cm) * grad) * (sigma * wp.abs(k) / r)
+                a = corrected(grid, x, re, dim, i, grad, coef, surface[i], sigma * wp.abs(k) / r,
+                              a)
         dt = scalar(step[0])
         v_out[i] = v[i] + a * dt
         x_out[i] = x[i] + a * (dt * dt)
