@@ -38,6 +38,8 @@ OPTIONS = {
     "gc+wet_wall+hs+asymmetry": ("numerics.gradient_correction=True",
                                  "numerics.wall_boundary='wet_wall'", "numerics.source_term='hs'",
                                  "numerics.free_surface='asymmetry'"),
+    "collision_0.8": ("numerics.collision_distance=0.8",),
+    "gc+collision_0.8": ("numerics.gradient_correction=True", "numerics.collision_distance=0.8"),
 }
 
 COLUMNS = ("option", "buchner_status", "rise_T", "plateau_rel", "peak_rel", "noise",
