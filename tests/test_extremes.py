@@ -127,7 +127,14 @@ def test_courant_0_5_stops_on_energy_growth_today(tmp_path):
     # results/pressure/courant05_2026-12-22_s26/); not the default (the dry front's RMS error
     # 9.8 % against 6.8 %, docs/validation.md)
     "numerics.gradient_correction=True",
-], ids=["wall_collision_distance", "gradient_correction"])
+    # measured 2026-12-22 (session after stop 27): the runs stop on particle pairing (pairs at
+    # 0.55-0.75 l0 that the 0.5 l0 collision distance does not reach collapse the column
+    # locally); with the fluid pairs' collision distance 0.8 l0 it reaches t = 1 s at Courant
+    # 0.44-0.56 (7 of 7; the default 3 of 7) and at l0 = 0.01 m at 0.46-0.54 (5 of 5; the
+    # default 2 of 5) (results/pressure/collision_2026-12-22_s27/); not the default (a lower
+    # Buchner plateau, docs/validation.md)
+    "numerics.collision_distance=0.8",
+], ids=["wall_collision_distance", "gradient_correction", "collision_distance"])
 def test_courant_0_5_runs_with(tmp_path, setting):
     sim, rec, error = run(tmp_path, dambreak(*L02, "numerics.courant=0.5", setting), 0.5)
     assert error is None
