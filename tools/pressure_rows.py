@@ -3,6 +3,7 @@ a run: where the pressure profile puts the free surface or the liquid-gas interf
 
     python tools/pressure_rows.py still_water_air --l0 0.01 --t-end 0.4 --out /tmp/rows.txt
     python tools/pressure_rows.py hydrostatic --l0 0.02 --t-end 0.4
+    python tools/pressure_rows.py hydrostatic --t-end 2 --set numerics.gradient_correction=True
 
 Rows are binned by centre height (z / l0 - 1/2 rounded), over the middle 60 % of the tank's
 length (no side-wall rows); "w" liquid, "a" gas, "W" the floor's wall layer. The pressure is given
@@ -29,6 +30,8 @@ def main(argv=None) -> int:
     p.add_argument("--l0", type=float, default=None)
     p.add_argument("--t-end", type=float, default=0.4)
     p.add_argument("--out", default=None, help="text file for the table (default: print only)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a scene setting, as the CLI's --set (repeatable)")
     args = p.parse_args(argv)
 
     import warp as wp
@@ -37,7 +40,8 @@ def main(argv=None) -> int:
     from mpmps_warp.scenario import load_scene
     from mpmps_warp.stepper import Simulation
 
-    scene = load_scene(ROOT / "scenarios" / f"{args.scenario}.py", dim=2)
+    scene = load_scene(ROOT / "scenarios" / f"{args.scenario}.py", dim=2,
+                       overrides=tuple(args.set))
     if args.l0 is not None:
         scene.numerics.l0 = args.l0
     sim = Simulation(scene.validate(), "cpu")
