@@ -8,7 +8,7 @@ export PYTHONPATH=$HOME/site:$PWD PYTHONUNBUFFERED=1
 G=numerics.gradient_correction=True
 C=numerics.collision_distance=0.8
 S="numerics.surface_pressure='hydrostatic'"
-timeout 330 python3 tools/gpu/buchner_ensemble.py --device cuda:0 --l0 0.01 --label default \
+timeout 420 python3 tools/gpu/buchner_ensemble.py --device cuda:0 --l0 0.01 --label default \
   --label "gc=$G" --label "gc_cd=$G;$C" --label "gc_cd_sp=$G;$C;$S" 2>&1 | grep -v Warn | tee $OUT/buchner_l0_0.01_ensembles.txt
 for tag in default cd gc_cd; do
   case $tag in default) sets=();; cd) sets=(--set $C);; gc_cd) sets=(--set $G --set $C);; esac
