@@ -260,3 +260,26 @@ def test_gradient_correction_leaves_free_surface_particles_on_the_plain_normalis
     assert fs.sum() > 10 and (~fs).sum() > 100
     np.testing.assert_array_equal(v[True][fs], v[False][fs])
     assert np.abs(v[True][~fs] - v[False][~fs]).max() > 1e-6
+
+
+# the gradient correction, the fluid pairs' collision distance 0.8 l0, the surface value and an
+# artificial compressibility of 1e-8 1/Pa together (docs/validation.md, "Particle pairing and the
+# collision distance"): at l0 = 0.01 m this holds issue 9's still-water targets in 2D for 10 s in
+# three of three runs (floor within 1.6-1.8 % of rho g H after 0.5 s, 2.1-2.3 mm/s at 10 s)
+STILL_WATER_SET = ("numerics.gradient_correction=True", "numerics.collision_distance=0.8",
+                   "numerics.surface_pressure='hydrostatic'", "numerics.compressibility=1e-8")
+
+
+def test_the_still_water_set_calms_ten_seconds_of_still_water():
+    """The validation case hydrostatic-10s-2d at l0 = 0.02 m (H = 15 l0, 6,066 steps). Measured
+    2026-12-22: the default's floor sensor swings over 0.62-1.40 rho g H after 0.5 s and the
+    liquid's mean speed is 56 mm/s at 10 s; with the four settings 0.96-1.06 and 2.7 mm/s (at this
+    coarse l0 the floor misses the +-2 % that l0 = 0.01 m meets). The bounds: issue 9's 5 mm/s,
+    and a floor within 10 % (the default is at 40 %)."""
+    from mpmps_warp.validation.pressure import hydrostatic_long
+
+    res = hydrostatic_long(dim=2, overrides=STILL_WATER_SET + ("numerics.l0=0.02",), t_end=10.0)
+    assert res.status == "ok", res.cause
+    m = res.metrics
+    assert m["floor_max_deviation"] < 0.1, m  # the default: 0.398
+    assert m["mean_speed_end"] < 0.005, m  # the default: 0.056 m/s

@@ -40,6 +40,11 @@ OPTIONS = {
                                  "numerics.free_surface='asymmetry'"),
     "collision_0.8": ("numerics.collision_distance=0.8",),
     "gc+collision_0.8": ("numerics.gradient_correction=True", "numerics.collision_distance=0.8"),
+    # the still-water set (docs/validation.md, "Particle pairing and the collision distance")
+    "gc+collision_0.8+surface+kappa": ("numerics.gradient_correction=True",
+                                       "numerics.collision_distance=0.8",
+                                       "numerics.surface_pressure='hydrostatic'",
+                                       "numerics.compressibility=1e-8"),
 }
 
 COLUMNS = ("option", "buchner_status", "rise_T", "plateau_rel", "peak_rel", "noise",
