@@ -17,9 +17,9 @@ ov = tuple(sys.argv[4:])
 scene = load("hydrostatic", dim, ov)
 sim = Simulation(scene, device)
 sim.run(t_end)
-a = sim.output_arrays()
+out = sim.output_arrays()
 n = sim.model.n_fluid
-x, v = a["positions"][:n], a["velocities"][:n]
+x, v = out["positions"][:n], out["velocities"][:n]
 sp = np.linalg.norm(v, axis=1)
 lo, hi = np.array(scene.tank.lower), np.array(scene.tank.upper)
 side = np.min(np.concatenate([x[:, :dim - 1] - lo[:dim - 1], hi[:dim - 1] - x[:, :dim - 1]], axis=1), axis=1)
@@ -29,10 +29,11 @@ l0 = scene.numerics.l0
 print(f"dim {dim} t {sim.state.time:.3f} {ov}: mean {1e3 * sp.mean():.1f} rms {1e3 * np.sqrt((sp ** 2).mean()):.1f} max {1e3 * sp.max():.1f} mm/s")
 for name, d in (("side wall", side), ("floor", floor), ("top", top)):
     cells = []
-    for a_, b_ in ((0, 1), (1, 2), (2, 4), (4, 8), (8, 100)):
-        m = (d >= a_ * l0) & (d < b_ * l0)
+    for a, b in ((0, 1), (1, 2), (2, 4), (4, 8), (8, 100)):
+        m = (d >= a * l0) & (d < b * l0)
         if m.any():
-            cells.append(f"{a_}-{b_} l0: {1e3 * sp[m].mean():.1f} (n={m.sum()})")
+            cells.append(f"{a}-{b} l0: {1e3 * sp[m].mean():.1f} (n={m.sum()})")
     print(f"  by distance to the {name}: " + "; ".join(cells))
 inner = (side >= 4 * l0) & (top >= 4 * l0) & (floor >= 4 * l0)
-print(f"  interior (>= 4 l0 from every wall and the top): {1e3 * sp[inner].mean():.1f} mm/s (n={inner.sum()})")
+if inner.any():  # a tank under 8 l0 thick has no such interior
+    print(f"  interior (>= 4 l0 from every wall and the top): {1e3 * sp[inner].mean():.1f} mm/s (n={inner.sum()})")
